@@ -1,0 +1,29 @@
+// Loading and saving colon models: any surface assimp reads, plus a
+// centreline CSV (x_mm,y_mm,z_mm, rectum first) and optional landmarks CSV.
+#ifndef COLONSIM_GEOMETRY_IO_H_
+#define COLONSIM_GEOMETRY_IO_H_
+
+#include <string>
+
+#include "colonsim/geometry/colon.h"
+
+namespace colonsim::geometry {
+
+// loads a mesh and its centreline (default: <stem>_centerline.csv beside the
+// mesh) and landmarks (<stem>_landmarks.csv, optional); validates everything
+// and throws colonsim::Error naming the file and the problem
+ColonModel LoadColon(const std::string& mesh_path, const std::string& centerline_path = "");
+
+// "C0".."C3" -> assets/colons/C<k>.ply; anything else is taken as a path
+ColonModel LoadNamedColon(const std::string& name_or_path, const std::string& centerline_path = "");
+// the mesh path a colon name resolves to
+std::string ResolveColonPath(const std::string& name_or_path);
+
+// writes <dir>/<name>.ply, <name>_centerline.csv, <name>_landmarks.csv
+void SaveColon(const ColonModel& model, const std::string& dir);
+
+Centerline LoadCenterlineCsv(const std::string& path);
+
+}  // namespace colonsim::geometry
+
+#endif  // COLONSIM_GEOMETRY_IO_H_

@@ -1,0 +1,30 @@
+// Measures of a colon model, as `colonsim colons info` prints them.
+#ifndef COLONSIM_GEOMETRY_STATS_H_
+#define COLONSIM_GEOMETRY_STATS_H_
+
+#include "colonsim/geometry/colon.h"
+
+namespace colonsim::geometry {
+
+struct ColonStats {
+  double centerline_mm = 0;
+  int acute_bends = 0;  // runs where the direction turns > 90 deg over a 40 mm window
+  double radius_median_mm = 0;
+  double radius_p10_mm = 0;
+  double radius_p90_mm = 0;
+  int vertices = 0;
+  int triangles = 0;
+  bool closed = false;  // every edge shared by exactly two triangles
+};
+
+ColonStats ComputeStats(const ColonModel& model);
+
+// number of acute bends of a centreline (direction change over `window_mm`
+// greater than `threshold_deg`); contiguous runs count once
+int CountAcuteBends(const Centerline& c, double window_mm = 40.0, double threshold_deg = 90.0);
+
+bool IsClosed(const Mesh& mesh);
+
+}  // namespace colonsim::geometry
+
+#endif  // COLONSIM_GEOMETRY_STATS_H_
