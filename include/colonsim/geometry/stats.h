@@ -8,7 +8,7 @@ namespace colonsim::geometry {
 
 struct ColonStats {
   double centerline_mm = 0;
-  int acute_bends = 0;  // runs where the direction turns > 90 deg over a 40 mm window
+  int acute_bends = 0;  // bends turning > 90 deg within a 40 mm window
   double radius_median_mm = 0;
   double radius_p10_mm = 0;
   double radius_p90_mm = 0;

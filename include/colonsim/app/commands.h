@@ -1,0 +1,14 @@
+// The `colonsim` subcommands; each file src/app/cmd_*.cc adds one.
+#ifndef COLONSIM_APP_COMMANDS_H_
+#define COLONSIM_APP_COMMANDS_H_
+
+#include <CLI/CLI.hpp>
+
+namespace colonsim::app {
+
+// colons generate | colons info
+void AddColonsCommand(CLI::App& app);
+
+}  // namespace colonsim::app
+
+#endif  // COLONSIM_APP_COMMANDS_H_

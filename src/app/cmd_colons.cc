@@ -1,0 +1,74 @@
+// colonsim colons generate --out DIR [--seed S --complexity C --name N]
+// colonsim colons info FILE [--centerline CSV]
+#include <cstdio>
+#include <iostream>
+
+#include "colonsim/app/commands.h"
+#include "colonsim/geometry/generator.h"
+#include "colonsim/geometry/io.h"
+#include "colonsim/geometry/stats.h"
+
+namespace colonsim::app {
+
+void AddColonsCommand(CLI::App& app) {
+  auto* colons = app.add_subcommand("colons", "Generate colon models or print their measures");
+  colons->require_subcommand(1);
+
+  struct GenerateArgs {
+    std::string out = "assets/colons";
+    int64_t seed = -1;
+    double complexity = -1;
+    std::string name;
+  };
+  auto gen = std::make_shared<GenerateArgs>();
+  auto* g = colons->add_subcommand(
+      "generate", "Write C0-C3 (default), or one colon of a given --seed and --complexity");
+  g->add_option("--out", gen->out, "output folder")->capture_default_str();
+  g->add_option("--seed", gen->seed, "shape seed of a new colon (with --complexity)");
+  g->add_option("--complexity", gen->complexity, "0 = C0-like .. 1 = C3-like (up to 1.5)")
+      ->check(CLI::Range(0.0, 1.5));
+  g->add_option("--name", gen->name, "name of the new colon (default colon_s<seed>_c<complexity>)");
+  g->callback([gen] {
+    auto write = [&](const geometry::ColonModel& m) {
+      geometry::SaveColon(m, gen->out);
+      const auto s = geometry::ComputeStats(m);
+      std::printf("%s: centerline_mm: %.0f acute_bends: %d triangles: %d -> %s/%s.ply\n", m.name.c_str(),
+                  s.centerline_mm, s.acute_bends, s.triangles, gen->out.c_str(), m.name.c_str());
+    };
+    if (gen->seed < 0 && gen->complexity < 0) {
+      for (int k = 0; k < 4; ++k)
+        write(geometry::GenerateColon(geometry::NamedColonParams(k), "C" + std::to_string(k)));
+      return;
+    }
+    geometry::GeneratorParams p;
+    p.seed = static_cast<uint64_t>(std::max<int64_t>(0, gen->seed));
+    p.complexity = gen->complexity < 0 ? 0.5 : gen->complexity;
+    char name[64];
+    std::snprintf(name, sizeof name, "colon_s%llu_c%.2f", static_cast<unsigned long long>(p.seed), p.complexity);
+    write(geometry::GenerateColon(p, gen->name.empty() ? name : gen->name));
+  });
+
+  struct InfoArgs {
+    std::string path, centerline;
+  };
+  auto info = std::make_shared<InfoArgs>();
+  auto* i = colons->add_subcommand("info", "Print a colon's measures as key: value lines");
+  i->add_option("path", info->path, "mesh file (PLY, OBJ, STL, ...) or C0..C3")->required();
+  i->add_option("--centerline", info->centerline, "centreline CSV (default <stem>_centerline.csv)");
+  i->callback([info] {
+    const auto m = geometry::LoadNamedColon(info->path, info->centerline);
+    const auto s = geometry::ComputeStats(m);
+    std::printf("name: %s\n", m.name.c_str());
+    std::printf("centerline_mm: %.1f\n", s.centerline_mm);
+    std::printf("acute_bends: %d\n", s.acute_bends);
+    std::printf("radius_median_mm: %.1f\n", s.radius_median_mm);
+    std::printf("radius_p10_mm: %.1f\n", s.radius_p10_mm);
+    std::printf("radius_p90_mm: %.1f\n", s.radius_p90_mm);
+    std::printf("vertices: %d\n", s.vertices);
+    std::printf("triangles: %d\n", s.triangles);
+    std::printf("closed: %s\n", s.closed ? "true" : "false");
+    std::printf("landmarks: %zu\n", m.landmarks.size());
+  });
+}
+
+}  // namespace colonsim::app

@@ -1,0 +1,26 @@
+// colonsim: one headless program for simulating, evaluating and training
+// colonoscopy navigation. Every subcommand is added by src/app/cmd_*.cc.
+#include <cstdio>
+#include <exception>
+
+#include "colonsim/app/commands.h"
+#include "colonsim/common/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"colonsim: autonomous colonoscopy navigation simulator"};
+  app.set_version_flag("--version", COLONSIM_VERSION);
+  app.require_subcommand(1);
+  colonsim::app::AddColonsCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const colonsim::Error& e) {
+    std::fprintf(stderr, "colonsim: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "colonsim: internal error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,251 @@
+#include "colonsim/geometry/io.h"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assimp/Importer.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "colonsim/common/error.h"
+#include "colonsim/geometry/stats.h"
+
+namespace colonsim::geometry {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string Fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", v);
+  return buf;
+}
+
+Mesh LoadMesh(const std::string& path) {
+  if (!fs::exists(path)) throw Error("colon mesh " + path + ": no such file (check the path, or run `colonsim colons generate`)");
+  Assimp::Importer importer;
+  // join identical vertices so STL-like soups become a connected surface
+  const aiScene* scene = importer.ReadFile(
+      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  if (!scene || !scene->mRootNode)
+    throw Error("colon mesh " + path + ": cannot read it (" + importer.GetErrorString() +
+                "); any format assimp reads works: PLY, OBJ, STL, ...");
+  Mesh mesh;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* am = scene->mMeshes[m];
+    const int base = static_cast<int>(mesh.vertices_mm.size());
+    for (unsigned v = 0; v < am->mNumVertices; ++v) {
+      const aiVector3D& p = am->mVertices[v];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        throw Error("colon mesh " + path + ": vertex " + std::to_string(v) +
+                    " has a NaN or infinite coordinate (repair the mesh)");
+      mesh.vertices_mm.emplace_back(p.x, p.y, p.z);
+    }
+    for (unsigned f = 0; f < am->mNumFaces; ++f) {
+      const aiFace& face = am->mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points and lines carry no wall
+      mesh.triangles.emplace_back(base + face.mIndices[0], base + face.mIndices[1],
+                                  base + face.mIndices[2]);
+    }
+  }
+  if (mesh.triangles.empty())
+    throw Error("colon mesh " + path + ": it has no triangles (a colon wall must be a surface mesh)");
+  Eigen::Vector3f lo = mesh.vertices_mm[0], hi = lo;
+  for (const auto& v : mesh.vertices_mm) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const double size = (hi - lo).norm();
+  if (size < 150.0)
+    throw Error("colon mesh " + path + ": it spans only " + Fmt(size) +
+                " units; colonsim expects millimetres (a colon spans 200-600 mm): scale a mesh in metres by 1000, in centimetres by 10");
+  if (size > 5000.0)
+    throw Error("colon mesh " + path + ": it spans " + Fmt(size) +
+                " units; colonsim expects millimetres (a colon spans 200-600 mm): is it in micrometres?");
+  return mesh;
+}
+
+// parity of crossings of the ray p + t d (t > 0) with the surface
+bool InsideAlong(const Mesh& mesh, const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
+  int crossings = 0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.vertices_mm[t[0]].cast<double>();
+    const Eigen::Vector3d e1 = mesh.vertices_mm[t[1]].cast<double>() - a;
+    const Eigen::Vector3d e2 = mesh.vertices_mm[t[2]].cast<double>() - a;
+    const Eigen::Vector3d h = d.cross(e2);
+    const double det = e1.dot(h);
+    if (std::abs(det) < 1e-12) continue;
+    const Eigen::Vector3d s = p - a;
+    const double u = s.dot(h) / det;
+    if (u < 0 || u > 1) continue;
+    const Eigen::Vector3d q = s.cross(e1);
+    const double v = d.dot(q) / det;
+    if (v < 0 || u + v > 1) continue;
+    if (e2.dot(q) / det > 0) ++crossings;
+  }
+  return crossings % 2 == 1;
+}
+
+void CheckCenterlineInside(const ColonModel& model, const std::string& cl_path) {
+  if (!IsClosed(model.mesh)) return;  // parity needs a closed surface
+  const auto& pts = model.centerline.points_mm();
+  // three skewed directions, majority vote: robust to rays grazing an edge
+  const Eigen::Vector3d dirs[3] = {Eigen::Vector3d(1, 0.31, 0.17).normalized(),
+                                   Eigen::Vector3d(-0.23, 1, 0.41).normalized(),
+                                   Eigen::Vector3d(0.37, -0.29, 1).normalized()};
+  const int samples = 40;
+  int outside = 0, first_out = -1;
+  for (int k = 0; k < samples; ++k) {
+    // skip the very ends, where a centreline may touch a cap
+    const int i = static_cast<int>((pts.size() - 1) * (0.02 + 0.96 * k / (samples - 1.0)));
+    int votes = 0;
+    for (const auto& d : dirs) votes += InsideAlong(model.mesh, pts[i], d);
+    if (votes < 2) {
+      ++outside;
+      if (first_out < 0) first_out = i;
+    }
+  }
+  if (outside > samples / 10)
+    throw Error("centerline " + cl_path + ": it leaves the mesh (" + std::to_string(outside) + " of " +
+                std::to_string(samples) + " sampled points are outside the wall, first at row " +
+                std::to_string(first_out + 1) + ", " + Fmt(model.centerline.arc_mm(first_out)) +
+                " mm from the rectum); is it the centreline of this mesh, in the same frame and units?");
+}
+
+std::string Stem(const std::string& path) { return fs::path(path).stem().string(); }
+
+std::string Beside(const std::string& mesh_path, const std::string& suffix) {
+  const fs::path p(mesh_path);
+  return (p.parent_path() / (p.stem().string() + suffix)).string();
+}
+
+std::vector<Landmark> LoadLandmarksCsv(const std::string& path) {
+  std::vector<Landmark> out;
+  std::ifstream in(path);
+  std::string line;
+  int row = 0;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty() || line.rfind("name", 0) == 0) continue;
+    const auto comma = line.find(',');
+    try {
+      if (comma == std::string::npos) throw std::invalid_argument("no comma");
+      out.push_back({line.substr(0, comma), std::stod(line.substr(comma + 1))});
+    } catch (const std::exception&) {
+      throw Error("landmarks " + path + ": row " + std::to_string(row) +
+                  " is not `name,arc_mm` (fix or delete the file)");
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Centerline LoadCenterlineCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in)
+    throw Error("centerline " + path + ": cannot open it (give one with --centerline, or put <stem>_centerline.csv beside the mesh)");
+  std::vector<Eigen::Vector3d> pts;
+  std::string line;
+  int row = 0;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty() || line[0] == '#') continue;
+    if (row == 1 && line.find_first_of("xXyYzZ") != std::string::npos) continue;  // header
+    std::replace(line.begin(), line.end(), ',', ' ');
+    // strtod, unlike >>, reads "nan" and "inf", so they get their own message
+    Eigen::Vector3d p;
+    const char* cur = line.c_str();
+    bool ok = true;
+    for (int k = 0; k < 3 && ok; ++k) {
+      char* end;
+      p[k] = std::strtod(cur, &end);
+      ok = end != cur;
+      cur = end;
+    }
+    if (!ok)
+      throw Error("centerline " + path + ": row " + std::to_string(row) +
+                  " is not three numbers x_mm,y_mm,z_mm");
+    if (!p.allFinite())
+      throw Error("centerline " + path + ": row " + std::to_string(row) + " has a NaN or infinite coordinate");
+    pts.push_back(p);
+  }
+  if (pts.size() < 2) throw Error("centerline " + path + ": it needs at least two points, rectum first");
+  Centerline c(std::move(pts));
+  if (c.length_mm() < 100.0)
+    throw Error("centerline " + path + ": it is only " + Fmt(c.length_mm()) +
+                " units long; colonsim expects millimetres (a colon is 1-1.5 m)");
+  return c;
+}
+
+ColonModel LoadColon(const std::string& mesh_path, const std::string& centerline_path) {
+  ColonModel model;
+  model.name = Stem(mesh_path);
+  model.source_path = mesh_path;
+  model.mesh = LoadMesh(mesh_path);
+  const std::string cl = centerline_path.empty() ? Beside(mesh_path, "_centerline.csv") : centerline_path;
+  if (!fs::exists(cl))
+    throw Error("colon " + mesh_path + ": no centreline found at " + cl +
+                " (give one with --centerline FILE.csv: x_mm,y_mm,z_mm per row, rectum first)");
+  model.centerline = LoadCenterlineCsv(cl);
+  const std::string lm = Beside(mesh_path, "_landmarks.csv");
+  if (fs::exists(lm)) model.landmarks = LoadLandmarksCsv(lm);
+  CheckCenterlineInside(model, cl);
+  FinalizeColon(model);
+  return model;
+}
+
+std::string ResolveColonPath(const std::string& name_or_path) {
+  if (name_or_path.size() == 2 && name_or_path[0] == 'C' && name_or_path[1] >= '0' && name_or_path[1] <= '3')
+    return std::string(COLONSIM_ROOT) + "/assets/colons/" + name_or_path + ".ply";
+  if (!fs::exists(name_or_path) && name_or_path.find('/') == std::string::npos &&
+      name_or_path.find('.') == std::string::npos)
+    throw Error("colon '" + name_or_path + "': not a model name (C0, C1, C2, C3) nor an existing file");
+  return name_or_path;
+}
+
+ColonModel LoadNamedColon(const std::string& name_or_path, const std::string& centerline_path) {
+  ColonModel m = LoadColon(ResolveColonPath(name_or_path), centerline_path);
+  if (name_or_path.size() == 2 && name_or_path[0] == 'C') m.name = name_or_path;
+  return m;
+}
+
+void SaveColon(const ColonModel& model, const std::string& dir) {
+  fs::create_directories(dir);
+  const std::string base = (fs::path(dir) / model.name).string();
+  {
+    std::ofstream out(base + ".ply");
+    if (!out) throw Error("colon output " + base + ".ply: cannot write (check the folder's permissions)");
+    out << "ply\nformat ascii 1.0\ncomment colonsim generated colon " << model.name << ", units mm\n"
+        << "element vertex " << model.mesh.vertices_mm.size() << "\nproperty float x\nproperty float y\n"
+        << "property float z\nelement face " << model.mesh.triangles.size()
+        << "\nproperty list uchar int vertex_indices\nend_header\n";
+    char buf[96];
+    for (const auto& v : model.mesh.vertices_mm) {
+      std::snprintf(buf, sizeof buf, "%.3f %.3f %.3f\n", v.x(), v.y(), v.z());
+      out << buf;
+    }
+    for (const auto& t : model.mesh.triangles) out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+  }
+  {
+    std::ofstream out(base + "_centerline.csv");
+    out << "x_mm,y_mm,z_mm\n";
+    char buf[96];
+    for (const auto& p : model.centerline.points_mm()) {
+      std::snprintf(buf, sizeof buf, "%.3f,%.3f,%.3f\n", p.x(), p.y(), p.z());
+      out << buf;
+    }
+  }
+  {
+    std::ofstream out(base + "_landmarks.csv");
+    out << "name,arc_mm\n";
+    for (const auto& l : model.landmarks) out << l.name << ',' << Fmt(l.arc_mm) << '\n';
+  }
+}
+
+}  // namespace colonsim::geometry

@@ -1,0 +1,65 @@
+#include "colonsim/geometry/stats.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <utility>
+
+namespace colonsim::geometry {
+
+int CountAcuteBends(const Centerline& c, double window_mm, double threshold_deg) {
+  const double len = c.length_mm();
+  const double half = window_mm / 2;
+  if (len < window_mm) return 0;
+  const double cos_threshold = std::cos(threshold_deg * M_PI / 180.0);
+  // tangents (chords over +-5 mm, which tames a CT centreline's voxel noise)
+  // at either end of a window centred on each 1 mm station; acute stations
+  // closer than one window belong to the same bend
+  auto tangent = [&c](double s) { return (c.PointAt(s + 5) - c.PointAt(s - 5)).normalized(); };
+  int bends = 0;
+  double last_acute = -1e9;
+  for (double s = half; s <= len - half; s += 1.0) {
+    if (tangent(s - half).dot(tangent(s + half)) >= cos_threshold) continue;
+    if (s - last_acute > window_mm) ++bends;
+    last_acute = s;
+  }
+  return bends;
+}
+
+bool IsClosed(const Mesh& mesh) {
+  // every undirected edge must be used by exactly two triangles
+  std::map<std::pair<int, int>, int> uses;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      int a = t[k], b = t[(k + 1) % 3];
+      if (a > b) std::swap(a, b);
+      ++uses[{a, b}];
+    }
+  if (uses.empty()) return false;
+  for (const auto& [edge, n] : uses)
+    if (n != 2) return false;
+  return true;
+}
+
+ColonStats ComputeStats(const ColonModel& model) {
+  ColonStats s;
+  s.centerline_mm = model.centerline.length_mm();
+  s.acute_bends = CountAcuteBends(model.centerline);
+  s.vertices = static_cast<int>(model.mesh.vertices_mm.size());
+  s.triangles = static_cast<int>(model.mesh.triangles.size());
+  s.closed = IsClosed(model.mesh);
+  std::vector<float> r = model.vertex_radius_mm;
+  if (!r.empty()) {
+    auto pct = [&r](double q) {
+      const size_t k = std::min(r.size() - 1, static_cast<size_t>(q * (r.size() - 1)));
+      std::nth_element(r.begin(), r.begin() + k, r.end());
+      return static_cast<double>(r[k]);
+    };
+    s.radius_p10_mm = pct(0.1);
+    s.radius_median_mm = pct(0.5);
+    s.radius_p90_mm = pct(0.9);
+  }
+  return s;
+}
+
+}  // namespace colonsim::geometry

@@ -1,0 +1,91 @@
+#include "colonsim/geometry/io.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "colonsim/common/error.h"
+#include "colonsim/geometry/generator.h"
+#include "colonsim/geometry/stats.h"
+
+namespace colonsim::geometry {
+namespace {
+namespace fs = std::filesystem;
+
+class IoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("colonsim_io_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  void Write(const std::string& name, const std::string& text) const { std::ofstream(Path(name)) << text; }
+  // the message of the Error that f throws
+  template <class F>
+  std::string ErrorOf(F f) {
+    try {
+      f();
+    } catch (const colonsim::Error& e) {
+      return e.what();
+    }
+    return "";
+  }
+  fs::path dir_;
+};
+
+TEST_F(IoTest, SaveThenLoadRoundTrips) {
+  const ColonModel m = GenerateColon(NamedColonParams(1), "C1");
+  SaveColon(m, dir_.string());
+  const ColonModel back = LoadColon(Path("C1.ply"));
+  EXPECT_EQ(back.mesh.triangles.size(), m.mesh.triangles.size());
+  EXPECT_NEAR(back.centerline.length_mm(), m.centerline.length_mm(), 0.5);
+  EXPECT_EQ(back.landmarks.size(), 8u);
+  EXPECT_TRUE(IsClosed(back.mesh));
+}
+
+TEST_F(IoTest, LoadsTheRealCtColon) {
+  const std::string ct = std::string(COLONSIM_ROOT) + "/../shared/data/ct00090.ply";
+  if (!fs::exists(ct)) GTEST_SKIP() << "no " << ct;
+  const ColonModel m = LoadColon(ct);
+  const ColonStats s = ComputeStats(m);
+  EXPECT_EQ(s.triangles, 20000);
+  EXPECT_TRUE(s.closed);
+  EXPECT_NEAR(s.centerline_mm, 1392, 2);
+  EXPECT_NEAR(s.radius_median_mm, 14.6, 1.0);
+  EXPECT_EQ(s.acute_bends, 6);  // as measured by the data's authors' window
+}
+
+TEST_F(IoTest, BadInputNamesFileAndProblem) {
+  EXPECT_NE(ErrorOf([&] { LoadColon(Path("missing.ply")); }).find("no such file"), std::string::npos);
+
+  Write("flat.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+  EXPECT_NE(ErrorOf([&] { LoadColon(Path("flat.obj")); }).find("flat.obj"), std::string::npos);
+
+  // a colon in metres: tiny
+  const ColonModel m = GenerateColon(NamedColonParams(0), "C0");
+  std::ofstream obj(Path("metres.obj"));
+  for (const auto& v : m.mesh.vertices_mm) obj << "v " << v.x() / 1000 << ' ' << v.y() / 1000 << ' ' << v.z() / 1000 << '\n';
+  for (const auto& t : m.mesh.triangles) obj << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
+  obj.close();
+  EXPECT_NE(ErrorOf([&] { LoadColon(Path("metres.obj")); }).find("millimetres"), std::string::npos);
+
+  // a centreline that is not this colon's: shifted far outside the wall
+  SaveColon(m, dir_.string());
+  std::ofstream cl(Path("shifted.csv"));
+  cl << "x_mm,y_mm,z_mm\n";
+  for (const auto& p : m.centerline.points_mm()) cl << p.x() + 300 << ',' << p.y() << ',' << p.z() << '\n';
+  cl.close();
+  EXPECT_NE(ErrorOf([&] { LoadColon(Path("C0.ply"), Path("shifted.csv")); }).find("leaves the mesh"),
+            std::string::npos);
+
+  Write("nan.csv", "x_mm,y_mm,z_mm\n0,0,0\nnan,1,2\n");
+  EXPECT_NE(ErrorOf([&] { LoadCenterlineCsv(Path("nan.csv")); }).find("NaN"), std::string::npos);
+  Write("nocl.ply", "");
+  EXPECT_NE(ErrorOf([&] { LoadColon(Path("C0.ply"), Path("none.csv")); }).find("none.csv"), std::string::npos);
+  EXPECT_THROW(ResolveColonPath("C7"), colonsim::Error);
+}
+
+}  // namespace
+}  // namespace colonsim::geometry
