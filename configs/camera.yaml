@@ -1,0 +1,24 @@
+# Endoscope camera (src/render, CameraConfigFromYaml). Lengths in mm, colours linear RGB in [0, 1].
+fov_deg: 90.5            # deg, full field of view across the image width; the authors' Unity scene
+near_mm: 1.0             # mm, near clip plane; the lens touches the wall at ~0 mm, 1 mm keeps depth precision
+far_mm: 500.0            # mm, far clip plane; beyond cull_ahead_mm nothing is drawn anyway
+light_ref_mm: 25.0       # mm, distance at which a wall facing the tip is lit at full strength (inverse square beyond); ~ the colon radius
+light_gain: 1.0          # -, exposure multiplier (auto-exposure is not modelled)
+ambient: 0.01            # -, inter-reflected light relative to the tip light (also falls off), keeps grazing walls faintly visible
+specular: 0.50           # -, strength of the wet-mucosa highlight (co-located light and lens)
+shininess: 60.0          # -, highlight sharpness (Schlick's approximation of a Blinn-Phong exponent)
+mucosa_r: 0.85           # -, mucosa albedo red; pink-red as in Kvasir frames (the authors' texture source)
+mucosa_g: 0.25           # -, mucosa albedo green
+mucosa_b: 0.17           # -, mucosa albedo blue
+vessel_r: 0.50           # -, submucosal vessel albedo red (darker, redder than the mucosa)
+vessel_g: 0.05           # -, vessel albedo green
+vessel_b: 0.06           # -, vessel albedo blue
+vessel_scale_mm: 9.0     # mm, typical spacing of the larger vessels in the procedural texture
+vessel_width: 0.06       # -, vessel line width in noise units (~fraction of the spacing)
+vessel_strength: 0.6     # -, 0 = no vessels, 1 = full vessel colour on the lines
+mottle_strength: 0.25    # -, low-frequency brightness variation of the mucosa
+vignette_start: 0.75     # -, radius (fraction of half the image width) where the darkening begins
+vignette_end: 1.45       # -, radius where it is full (image corners are at 1.41)
+vignette_strength: 0.85  # -, darkening at vignette_end; the detector's circular crop removes it
+cull_ahead_mm: 300.0     # mm of centreline arc drawn ahead of the camera; farther wall is dark (inverse square) anyway
+cull_behind_mm: 40.0     # mm of arc drawn behind the camera (wall beside the lens when it faces the wall)

@@ -1,0 +1,43 @@
+// The endoscope camera's optics and the look of the mucosa: what the renderer
+// needs besides the mesh. Defaults are the shipped configs/camera.yaml.
+#ifndef COLONSIM_RENDER_CAMERA_CONFIG_H_
+#define COLONSIM_RENDER_CAMERA_CONFIG_H_
+
+#include "colonsim/common/config.h"
+
+namespace colonsim::render {
+
+struct CameraConfig {
+  // ---------------------------------- optics ---------------------------------
+  double fov_deg = 90.5;   // full field of view across the image width (authors' Unity scene)
+  double near_mm = 1.0;    // near clip plane
+  double far_mm = 500.0;   // far clip plane
+  // ------------------------------ light at the tip ---------------------------
+  double light_ref_mm = 25.0;      // distance at which a wall facing the tip is lit at full strength
+  double light_gain = 1.0;         // exposure multiplier on the whole light
+  double ambient = 0.01;           // light reaching every surface, relative to the tip light
+  double specular = 0.50;          // strength of the wet-mucosa highlight
+  double shininess = 60.0;         // Blinn-Phong exponent of the highlight
+  // ---------------------------------- mucosa ---------------------------------
+  double mucosa_r = 0.85, mucosa_g = 0.25, mucosa_b = 0.17;  // base albedo, linear RGB
+  double vessel_r = 0.50, vessel_g = 0.05, vessel_b = 0.06;  // vessel albedo, linear RGB
+  double vessel_scale_mm = 9.0;    // typical spacing of the larger vessels
+  double vessel_width = 0.06;      // line width of a vessel, fraction of its spacing
+  double vessel_strength = 0.6;    // 0 = no vessels, 1 = full vessel colour on the lines
+  double mottle_strength = 0.25;   // low-frequency brightness variation of the mucosa
+  // --------------------------------- vignette --------------------------------
+  double vignette_start = 0.75;    // radius (fraction of half the width) where darkening begins
+  double vignette_end = 1.45;      // radius where it reaches full strength (corners are 1.41)
+  double vignette_strength = 0.85; // darkening at vignette_end (0 = none)
+  // ------------------------------- culling ----------------------------------
+  double cull_ahead_mm = 300.0;    // draw wall up to this arc length ahead of the camera
+  double cull_behind_mm = 40.0;    // and this far behind it
+};
+
+// reads a camera section (keys as in configs/camera.yaml); absent keys keep
+// their defaults, out-of-range values throw Error naming the key
+CameraConfig CameraConfigFromYaml(const Config& cfg);
+
+}  // namespace colonsim::render
+
+#endif  // COLONSIM_RENDER_CAMERA_CONFIG_H_

@@ -1,0 +1,293 @@
+// The OSMesa renderer: one context per Renderer, drawing straight into its
+// own RGBA buffer, which Render flips into the top-row-first RGB Image.
+#include "colonsim/render/renderer.h"
+
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "colonsim/common/error.h"
+#include "colonsim/render/view.h"
+#include "mesh_prep.h"
+#include "shaders.h"
+
+namespace colonsim::render {
+namespace {
+
+GLuint CompileShader(GLenum type, const char* source) {
+  GLuint shader = glCreateShader(type);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetShaderInfoLog(shader, sizeof(log), nullptr, log);
+    glDeleteShader(shader);
+    throw Error(std::string("render: shader does not compile: ") + log);
+  }
+  return shader;
+}
+
+GLuint LinkProgram() {
+  GLuint vs = CompileShader(GL_VERTEX_SHADER, internal::kVertexShader);
+  GLuint fs = CompileShader(GL_FRAGMENT_SHADER, internal::kFragmentShader);
+  GLuint program = glCreateProgram();
+  glAttachShader(program, vs);
+  glAttachShader(program, fs);
+  glLinkProgram(program);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  GLint ok = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetProgramInfoLog(program, sizeof(log), nullptr, log);
+    glDeleteProgram(program);
+    throw Error(std::string("render: shader program does not link: ") + log);
+  }
+  return program;
+}
+
+// OpenGL eye space looks along -z with y up; the body frame looks along +z
+// with y down: eye = diag(1, -1, -1) * R^T * (p - c)
+Eigen::Matrix4f ViewMatrix(const geometry::Pose& camera) {
+  Eigen::Matrix3d r = camera.orientation.normalized().toRotationMatrix().transpose();
+  r.row(1) *= -1.0;
+  r.row(2) *= -1.0;
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.topLeftCorner<3, 3>() = r;
+  m.topRightCorner<3, 1>() = -r * camera.position_mm;
+  return m.cast<float>();
+}
+
+Eigen::Matrix4f ProjectionMatrix(const CameraConfig& c, int width, int height) {
+  const double f = FocalLengthPx(c, width);
+  const double n = c.near_mm, fa = c.far_mm;
+  Eigen::Matrix4d p = Eigen::Matrix4d::Zero();
+  p(0, 0) = 2.0 * f / width;
+  p(1, 1) = 2.0 * f / height;
+  p(2, 2) = -(fa + n) / (fa - n);
+  p(2, 3) = -2.0 * fa * n / (fa - n);
+  p(3, 2) = -1.0;
+  return p.cast<float>();
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  CameraConfig config;
+  int width = 0, height = 0;
+  OSMesaContext context = nullptr;
+  std::vector<uint8_t> rgba;  // OSMesa's colour buffer, bottom row first
+  Image image;
+
+  GLuint program = 0, vao = 0, dynamic_vbo = 0, rest_vbo = 0, ebo = 0;
+  GLint u_view = -1, u_proj = -1;
+
+  std::vector<Eigen::Vector3i> triangles;
+  internal::ArcOrder order;
+  bool have_arcs = false;
+  std::vector<float> interleaved;  // position + normal per vertex
+  bool dirty = true;
+  int last_drawn = 0;
+
+  void MakeCurrent() {
+    if (OSMesaGetCurrentContext() == context) return;
+    if (!OSMesaMakeCurrent(context, rgba.data(), GL_UNSIGNED_BYTE, width, height))
+      throw Error("render: OSMesaMakeCurrent failed");
+  }
+  void SetStaticUniforms();
+};
+
+void Renderer::Impl::SetStaticUniforms() {
+  const CameraConfig& c = config;
+  auto loc = [&](const char* name) { return glGetUniformLocation(program, name); };
+  glUniform1f(loc("u_light_ref2"), static_cast<float>(c.light_ref_mm * c.light_ref_mm));
+  glUniform1f(loc("u_gain"), static_cast<float>(c.light_gain));
+  glUniform1f(loc("u_ambient"), static_cast<float>(c.ambient));
+  glUniform1f(loc("u_specular"), static_cast<float>(c.specular));
+  glUniform1f(loc("u_shininess"), static_cast<float>(c.shininess));
+  glUniform3f(loc("u_mucosa"), c.mucosa_r, c.mucosa_g, c.mucosa_b);
+  glUniform3f(loc("u_vessel"), c.vessel_r, c.vessel_g, c.vessel_b);
+  glUniform1f(loc("u_inv_vessel_scale"), static_cast<float>(1.0 / c.vessel_scale_mm));
+  glUniform1f(loc("u_vessel_width"), static_cast<float>(c.vessel_width));
+  glUniform1f(loc("u_vessel_strength"), static_cast<float>(c.vessel_strength));
+  glUniform1f(loc("u_mottle"), static_cast<float>(c.mottle_strength));
+  glUniform2f(loc("u_centre_px"), width * 0.5f, height * 0.5f);
+  glUniform1f(loc("u_inv_half_width"), 2.0f / width);
+  glUniform3f(loc("u_vignette"), c.vignette_start, c.vignette_end, c.vignette_strength);
+}
+
+Renderer::Renderer(const geometry::Mesh& mesh, const std::vector<float>& vertex_arc_mm, int width,
+                   int height, const CameraConfig& config)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  if (width < 8 || height < 8 || width > 8192 || height > 8192)
+    throw Error("render: image size " + std::to_string(width) + "x" + std::to_string(height) +
+                " is out of range [8, 8192]");
+  if (mesh.vertices_mm.empty() || mesh.triangles.empty())
+    throw Error("render: the mesh has no vertices or no triangles");
+  if (!vertex_arc_mm.empty() && vertex_arc_mm.size() != mesh.vertices_mm.size())
+    throw Error("render: vertex_arc_mm has " + std::to_string(vertex_arc_mm.size()) +
+                " entries for " + std::to_string(mesh.vertices_mm.size()) + " vertices");
+  const int nv = static_cast<int>(mesh.vertices_mm.size());
+  for (const auto& t : mesh.triangles)
+    if (t.minCoeff() < 0 || t.maxCoeff() >= nv)
+      throw Error("render: a triangle indexes a vertex outside the mesh");
+
+  m.config = config;
+  m.width = width;
+  m.height = height;
+  m.rgba.assign(static_cast<size_t>(width) * height * 4, 0);
+  m.image.Resize(width, height);
+  m.triangles = mesh.triangles;
+  m.have_arcs = !vertex_arc_mm.empty();
+  if (m.have_arcs) {
+    m.order = internal::BuildArcOrder(mesh, vertex_arc_mm);
+  } else {
+    m.order.indices.reserve(mesh.triangles.size() * 3);
+    for (const auto& t : mesh.triangles)
+      for (int k = 0; k < 3; ++k) m.order.indices.push_back(static_cast<uint32_t>(t[k]));
+  }
+  const int orientation =
+      internal::WallOrientation(mesh, vertex_arc_mm, m.have_arcs ? &m.order : nullptr);
+  internal::InterleavePositionsAndNormals(mesh.vertices_mm, mesh.triangles, &m.interleaved);
+
+  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24,
+                         OSMESA_STENCIL_BITS, 0, OSMESA_ACCUM_BITS, 0,
+                         OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  m.context = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (m.context == nullptr) throw Error("render: OSMesaCreateContextAttribs failed (libOSMesa)");
+  try {
+    m.MakeCurrent();
+    m.program = LinkProgram();
+    glUseProgram(m.program);
+    m.u_view = glGetUniformLocation(m.program, "u_view");
+    m.u_proj = glGetUniformLocation(m.program, "u_proj");
+    m.SetStaticUniforms();
+    Eigen::Matrix4f proj = ProjectionMatrix(config, width, height);
+    glUniformMatrix4fv(m.u_proj, 1, GL_FALSE, proj.data());  // Eigen is column-major, as GL
+
+    glGenVertexArrays(1, &m.vao);
+    glBindVertexArray(m.vao);
+    glGenBuffers(1, &m.dynamic_vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, m.dynamic_vbo);
+    glBufferData(GL_ARRAY_BUFFER, m.interleaved.size() * sizeof(float), m.interleaved.data(),
+                 GL_DYNAMIC_DRAW);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+                          reinterpret_cast<void*>(3 * sizeof(float)));
+    glEnableVertexAttribArray(0);
+    glEnableVertexAttribArray(1);
+    glGenBuffers(1, &m.rest_vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, m.rest_vbo);
+    glBufferData(GL_ARRAY_BUFFER, mesh.vertices_mm.size() * sizeof(Eigen::Vector3f),
+                 mesh.vertices_mm.data(), GL_STATIC_DRAW);
+    glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, sizeof(Eigen::Vector3f), nullptr);
+    glEnableVertexAttribArray(2);
+    glGenBuffers(1, &m.ebo);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ebo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, m.order.indices.size() * sizeof(uint32_t),
+                 m.order.indices.data(), GL_STATIC_DRAW);
+    m.dirty = false;
+
+    glViewport(0, 0, width, height);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glClearColor(0.f, 0.f, 0.f, 1.f);
+    // from inside the colon we see the wall's back faces (outward normals)
+    if (orientation != 0) {
+      glEnable(GL_CULL_FACE);
+      glFrontFace(GL_CCW);
+      glCullFace(orientation > 0 ? GL_FRONT : GL_BACK);
+    }
+    if (glGetError() != GL_NO_ERROR) throw Error("render: OpenGL set-up failed");
+  } catch (...) {
+    OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+    OSMesaDestroyContext(m.context);
+    throw;
+  }
+  // release, so that another thread may take the renderer over
+  OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+}
+
+Renderer::~Renderer() {
+  Impl& m = *impl_;
+  if (m.context == nullptr) return;
+  if (OSMesaMakeCurrent(m.context, m.rgba.data(), GL_UNSIGNED_BYTE, m.width, m.height)) {
+    glDeleteBuffers(1, &m.ebo);
+    glDeleteBuffers(1, &m.rest_vbo);
+    glDeleteBuffers(1, &m.dynamic_vbo);
+    glDeleteVertexArrays(1, &m.vao);
+    glDeleteProgram(m.program);
+  }
+  OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+  OSMesaDestroyContext(m.context);
+}
+
+void Renderer::UpdateVertices(const std::vector<Eigen::Vector3f>& vertices_mm) {
+  Impl& m = *impl_;
+  if (vertices_mm.size() * 6 != m.interleaved.size())
+    throw Error("render: UpdateVertices got " + std::to_string(vertices_mm.size()) +
+                " vertices for a mesh of " + std::to_string(m.interleaved.size() / 6));
+  internal::InterleavePositionsAndNormals(vertices_mm, m.triangles, &m.interleaved);
+  m.dirty = true;
+}
+
+const Image& Renderer::Render(const geometry::Pose& camera, double camera_arc_mm) {
+  Impl& m = *impl_;
+  m.MakeCurrent();
+  if (m.dirty) {
+    glBindBuffer(GL_ARRAY_BUFFER, m.dynamic_vbo);
+    glBufferSubData(GL_ARRAY_BUFFER, 0, m.interleaved.size() * sizeof(float),
+                    m.interleaved.data());
+    m.dirty = false;
+  }
+  int first = 0;
+  int count = static_cast<int>(m.order.indices.size() / 3);
+  if (m.have_arcs && camera_arc_mm >= 0) {
+    // the far window goes the way the camera looks along the colon; looking
+    // sideways (at the wall) draws the far window both ways
+    const Eigen::Vector3f t = m.order.TangentAt(camera_arc_mm);
+    const double along = t.cast<double>().dot(camera.Forward());
+    const double ahead = m.config.cull_ahead_mm, behind = m.config.cull_behind_mm;
+    const double up = along > -0.3 ? ahead : behind;
+    const double down = along < 0.3 ? ahead : behind;
+    m.order.Range(camera_arc_mm - down, camera_arc_mm + up, &first, &count);
+  }
+  m.last_drawn = count;
+
+  Eigen::Matrix4f view = ViewMatrix(camera);
+  glUniformMatrix4fv(m.u_view, 1, GL_FALSE, view.data());
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  if (count > 0)
+    glDrawElements(GL_TRIANGLES, count * 3, GL_UNSIGNED_INT,
+                   reinterpret_cast<void*>(static_cast<size_t>(first) * 3 * sizeof(uint32_t)));
+  glFinish();
+
+  // RGBA bottom-up -> RGB top-down
+  const int w = m.width, h = m.height;
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* src = m.rgba.data() + static_cast<size_t>(h - 1 - y) * w * 4;
+    uint8_t* dst = m.image.rgb.data() + static_cast<size_t>(y) * w * 3;
+    for (int x = 0; x < w; ++x) {
+      dst[3 * x + 0] = src[4 * x + 0];
+      dst[3 * x + 1] = src[4 * x + 1];
+      dst[3 * x + 2] = src[4 * x + 2];
+    }
+  }
+  return m.image;
+}
+
+int Renderer::width() const { return impl_->width; }
+int Renderer::height() const { return impl_->height; }
+const CameraConfig& Renderer::config() const { return impl_->config; }
+int Renderer::last_triangles_drawn() const { return impl_->last_drawn; }
+
+}  // namespace colonsim::render
