@@ -67,6 +67,7 @@ class NetT {
   T* params() { return params_.data(); }
   const T* params() const { return params_.data(); }
   T* grads() { return grads_.data(); }
+  const T* grads() const { return grads_.data(); }
   size_t buffer_size() const { return params_.size(); }
   // true parameter count (947,130 at 128x128: one LSTM bias, PyTorch has two)
   size_t num_params() const;

@@ -1,0 +1,51 @@
+// Adam with bias correction and global gradient-norm clipping, over the net's
+// flat parameter and gradient buffers.
+#ifndef COLONSIM_NN_OPTIM_H_
+#define COLONSIM_NN_OPTIM_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace colonsim::nn {
+
+// --------------------------------- Adam -------------------------------------
+struct AdamConfig {
+  float beta1 = 0.9f;   // PyTorch / ML-Agents default
+  float beta2 = 0.999f; // PyTorch / ML-Agents default
+  float eps = 1e-8f;    // PyTorch default
+};
+
+class Adam {
+ public:
+  // moments for a buffer of n floats, zeroed
+  explicit Adam(size_t n, AdamConfig config = {});
+
+  // p -= lr * mhat / (sqrt(vhat) + eps) with mhat, vhat bias-corrected by the
+  // step count; n must match; split over num_threads
+  void Step(float* params, const float* grads, float lr, int num_threads = 1);
+
+  size_t size() const { return m_.size(); }
+  int64_t step() const { return step_; }
+  const AdamConfig& config() const { return config_; }
+  // the moments and step, for checkpoints
+  float* m() { return m_.data(); }
+  float* v() { return v_.data(); }
+  const float* m() const { return m_.data(); }
+  const float* v() const { return v_.data(); }
+  void set_step(int64_t s) { step_ = s; }
+
+ private:
+  AdamConfig config_;
+  std::vector<float> m_, v_;
+  int64_t step_ = 0;
+};
+
+// ------------------------------- clipping -----------------------------------
+// scales grads so their global L2 norm is at most max_norm; returns the norm
+// before scaling (what a trainer logs)
+float ClipGradNorm(float* grads, size_t n, float max_norm);
+
+}  // namespace colonsim::nn
+
+#endif  // COLONSIM_NN_OPTIM_H_

@@ -1,0 +1,258 @@
+#include "colonsim/nn/checkpoint.h"
+
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "colonsim/common/error.h"
+
+namespace colonsim::nn {
+
+namespace {
+
+constexpr char kMagic[8] = {'C', 'S', 'N', 'N', 'C', 'K', 'P', 'T'};
+
+// appends plain little-endian values (the only targets are x86-64 / arm64)
+struct Writer {
+  std::vector<char> buf;
+  template <typename V>
+  void Put(const V& v) {
+    const char* p = reinterpret_cast<const char*>(&v);
+    buf.insert(buf.end(), p, p + sizeof(V));
+  }
+  void PutBytes(const void* p, size_t n) {
+    buf.insert(buf.end(), static_cast<const char*>(p), static_cast<const char*>(p) + n);
+  }
+};
+
+// reads them back, refusing to run past the end
+struct Reader {
+  const std::vector<char>& buf;
+  const std::string& path;
+  size_t pos = 0;
+  template <typename V>
+  V Get() {
+    V v;
+    GetBytes(&v, sizeof(V));
+    return v;
+  }
+  void GetBytes(void* p, size_t n) {
+    if (pos + n > buf.size())
+      throw Error("checkpoint " + path + ": truncated (the file ends early; was the copy or "
+                  "the save interrupted?)");
+    std::memcpy(p, buf.data() + pos, n);
+    pos += n;
+  }
+};
+
+void PutConfig(Writer& w, const NetConfig& c) {
+  w.Put<int32_t>(c.input_size), w.Put<int32_t>(int32_t(c.activation));
+  w.Put<int32_t>(c.use_prev_action), w.Put<int32_t>(c.hidden), w.Put<int32_t>(c.lstm);
+  w.Put<int32_t>(int32_t(c.branches.size()));
+  for (int b : c.branches) w.Put<int32_t>(b);
+}
+
+NetConfig GetConfig(Reader& r) {
+  NetConfig c;
+  c.input_size = r.Get<int32_t>();
+  const int32_t act = r.Get<int32_t>();
+  if (act < 0 || act > 2)
+    throw Error("checkpoint " + r.path + ": unknown activation code " + std::to_string(act) +
+                " (file from a newer colonsim?)");
+  c.activation = Activation(act);
+  c.use_prev_action = r.Get<int32_t>() != 0;
+  c.hidden = r.Get<int32_t>(), c.lstm = r.Get<int32_t>();
+  const int32_t nb = r.Get<int32_t>();
+  if (nb < 1 || nb > 8) throw Error("checkpoint " + r.path + ": bad branch count (corrupt file)");
+  c.branches.resize(nb);
+  for (auto& b : c.branches) b = r.Get<int32_t>();
+  return c;
+}
+
+std::string Describe(const NetConfig& c) {
+  std::ostringstream s;
+  s << "input " << c.input_size << ", " << ActivationName(c.activation) << ", prev_action "
+    << c.use_prev_action << ", hidden " << c.hidden << ", lstm " << c.lstm << ", branches";
+  for (int b : c.branches) s << " " << b;
+  return s.str();
+}
+
+std::vector<char> ReadAll(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error("checkpoint " + path + ": cannot open (check the path)");
+  return std::vector<char>(std::istreambuf_iterator<char>(f), {});
+}
+
+// checks magic, version and CRC; returns a reader positioned after the version
+void CheckFrame(const std::vector<char>& buf, const std::string& path) {
+  if (buf.size() < sizeof(kMagic) + 8 || std::memcmp(buf.data(), kMagic, sizeof(kMagic)) != 0)
+    throw Error("checkpoint " + path + ": not a colonsim net checkpoint (bad magic; wrong file?)");
+  uint32_t version, stored;
+  std::memcpy(&version, buf.data() + sizeof(kMagic), 4);
+  if (version != kCheckpointVersion)
+    throw Error("checkpoint " + path + ": format version " + std::to_string(version) +
+                ", this build reads " + std::to_string(kCheckpointVersion) +
+                " (use the colonsim that wrote it)");
+  std::memcpy(&stored, buf.data() + buf.size() - 4, 4);
+  if (Crc32(buf.data(), buf.size() - 4) != stored)
+    throw Error("checkpoint " + path + ": CRC mismatch (the file is truncated or corrupt; "
+                "use an earlier checkpoint)");
+}
+
+}  // namespace
+
+// ------------------------------- CRC-32 -------------------------------------
+
+uint32_t Crc32(const void* data, size_t n, uint32_t crc) {
+  static const std::array<uint32_t, 256> table = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  const auto* p = static_cast<const uint8_t*>(data);
+  crc = ~crc;
+  for (size_t i = 0; i < n; ++i) crc = table[(crc ^ p[i]) & 0xFF] ^ (crc >> 8);
+  return ~crc;
+}
+
+// ------------------------------ checkpoints ---------------------------------
+
+void SaveCheckpoint(const std::string& path, const Net& net, const Adam* adam) {
+  if (adam && adam->size() != net.buffer_size())
+    throw Error("checkpoint " + path + ": the Adam state does not match the net's buffer "
+                "(build Adam with net.buffer_size())");
+  Writer w;
+  w.PutBytes(kMagic, sizeof(kMagic));
+  w.Put<uint32_t>(kCheckpointVersion);
+  PutConfig(w, net.config());
+  w.Put<uint64_t>(net.buffer_size());
+  w.Put<uint32_t>(adam != nullptr);
+  w.Put<int64_t>(adam ? adam->step() : 0);
+  w.PutBytes(net.params(), sizeof(float) * net.buffer_size());
+  if (adam) {
+    w.PutBytes(adam->m(), sizeof(float) * adam->size());
+    w.PutBytes(adam->v(), sizeof(float) * adam->size());
+  }
+  w.Put<uint32_t>(Crc32(w.buf.data(), w.buf.size()));
+  // same folder, so rename is atomic; a crash leaves the old file intact
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw Error("checkpoint " + path + ": cannot create " + tmp + " (folder missing or read-only?)");
+  const bool ok = std::fwrite(w.buf.data(), 1, w.buf.size(), f) == w.buf.size() &&
+                  std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
+  std::fclose(f);
+  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw Error("checkpoint " + path + ": write failed (disk full?)");
+  }
+}
+
+NetConfig ReadCheckpointConfig(const std::string& path) {
+  const std::vector<char> buf = ReadAll(path);
+  CheckFrame(buf, path);
+  Reader r{buf, path, sizeof(kMagic) + 4};
+  return GetConfig(r);
+}
+
+void LoadCheckpoint(const std::string& path, Net* net, Adam* adam) {
+  const std::vector<char> buf = ReadAll(path);
+  CheckFrame(buf, path);
+  Reader r{buf, path, sizeof(kMagic) + 4};
+  const NetConfig c = GetConfig(r);
+  if (!(c == net->config()))
+    throw Error("checkpoint " + path + ": made for a different net (" + Describe(c) +
+                "; this run: " + Describe(net->config()) + "); build the net from "
+                "ReadCheckpointConfig or fix the run config");
+  const uint64_t n = r.Get<uint64_t>();
+  if (n != net->buffer_size())
+    throw Error("checkpoint " + path + ": " + std::to_string(n) + " parameters, the net has " +
+                std::to_string(net->buffer_size()) + " (written by another layout version?)");
+  const bool has_adam = r.Get<uint32_t>() != 0;
+  const int64_t step = r.Get<int64_t>();
+  const size_t expect = r.pos + sizeof(float) * n * (has_adam ? 3 : 1) + 4;
+  if (buf.size() != expect)
+    throw Error("checkpoint " + path + ": size " + std::to_string(buf.size()) + " bytes, " +
+                "expected " + std::to_string(expect) + " (corrupt file)");
+  if (adam && !has_adam)
+    throw Error("checkpoint " + path + ": holds no optimiser state (saved for inference "
+                "only); resume from a training checkpoint or start Adam fresh");
+  r.GetBytes(net->params(), sizeof(float) * n);
+  if (adam && has_adam) {
+    if (adam->size() != n)
+      throw Error("checkpoint " + path + ": Adam size does not match (build Adam with "
+                  "net.buffer_size())");
+    r.GetBytes(adam->m(), sizeof(float) * n);
+    r.GetBytes(adam->v(), sizeof(float) * n);
+    adam->set_step(step);
+  }
+}
+
+// --------------------------------- bundles ----------------------------------
+
+void TensorBundle::AddRaw(const std::string& name, const char* dtype, const void* data,
+                          size_t elem, std::vector<int> shape) {
+  size_t count = 1;
+  for (int d : shape) count *= size_t(d);
+  while (blob_.size() % 64) blob_.push_back(0);  // aligned for numpy views
+  Entry e{name, dtype, std::move(shape), blob_.size(), count * elem};
+  blob_.insert(blob_.end(), static_cast<const char*>(data),
+               static_cast<const char*>(data) + e.bytes);
+  entries_.push_back(std::move(e));
+}
+
+void TensorBundle::Add(const std::string& n, const float* d, std::vector<int> s) {
+  AddRaw(n, "f32", d, 4, std::move(s));
+}
+void TensorBundle::Add(const std::string& n, const uint8_t* d, std::vector<int> s) {
+  AddRaw(n, "u8", d, 1, std::move(s));
+}
+void TensorBundle::Add(const std::string& n, const int32_t* d, std::vector<int> s) {
+  AddRaw(n, "i32", d, 4, std::move(s));
+}
+
+void TensorBundle::Write(const std::string& prefix) const {
+  std::ostringstream j;
+  j << "{\"meta\": " << meta_ << ",\n \"tensors\": [\n";
+  for (size_t i = 0; i < entries_.size(); ++i) {
+    const Entry& e = entries_[i];
+    j << "  {\"name\": \"" << e.name << "\", \"dtype\": \"" << e.dtype << "\", \"shape\": [";
+    for (size_t k = 0; k < e.shape.size(); ++k) j << (k ? ", " : "") << e.shape[k];
+    j << "], \"offset\": " << e.offset << ", \"bytes\": " << e.bytes << "}"
+      << (i + 1 < entries_.size() ? ",\n" : "\n");
+  }
+  j << " ]}\n";
+  std::ofstream js(prefix + ".json"), bin(prefix + ".bin", std::ios::binary);
+  if (!js || !bin) throw Error("bundle " + prefix + ".json/.bin: cannot create (folder missing?)");
+  js << j.str();
+  bin.write(blob_.data(), std::streamsize(blob_.size()));
+  if (!js || !bin) throw Error("bundle " + prefix + ".json/.bin: write failed (disk full?)");
+}
+
+std::string NetConfigJson(const NetConfig& c) {
+  std::ostringstream s;
+  s << "{\"input_size\": " << c.input_size << ", \"activation\": \""
+    << ActivationName(c.activation) << "\", \"use_prev_action\": "
+    << (c.use_prev_action ? "true" : "false") << ", \"hidden\": " << c.hidden
+    << ", \"lstm\": " << c.lstm << ", \"branches\": [";
+  for (size_t i = 0; i < c.branches.size(); ++i) s << (i ? ", " : "") << c.branches[i];
+  s << "]}";
+  return s.str();
+}
+
+void AddNetToBundle(const Net& net, bool with_grads, TensorBundle* bundle) {
+  bundle->SetMeta(NetConfigJson(net.config()));
+  for (const auto& t : net.layout()) {
+    bundle->Add("param/" + t.name, net.params() + t.offset, {t.rows, t.cols});
+    if (with_grads) bundle->Add("grad/" + t.name, net.grads() + t.offset, {t.rows, t.cols});
+  }
+}
+
+}  // namespace colonsim::nn

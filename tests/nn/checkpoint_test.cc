@@ -1,0 +1,134 @@
+// Checkpoints round-trip and refuse bad files; Adam and clipping do what
+// PyTorch's do.
+#include "colonsim/nn/checkpoint.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "colonsim/common/error.h"
+
+namespace colonsim::nn {
+namespace {
+
+namespace fs = std::filesystem;
+
+class CheckpointTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("colonsim_nn_ckpt_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    c_.input_size = 84;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const char* name) const { return (dir_ / name).string(); }
+  // expects an Error whose message names the file and contains `what`
+  void ExpectRefused(const std::string& path, Net* net, const char* what) {
+    try {
+      LoadCheckpoint(path, net, nullptr);
+      ADD_FAILURE() << "loaded " << path;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  }
+  fs::path dir_;
+  NetConfig c_;
+};
+
+TEST_F(CheckpointTest, RoundTripsWeightsAndAdam) {
+  Net a(c_);
+  a.InitParams(5);
+  Adam adam(a.buffer_size());
+  for (size_t i = 0; i < a.buffer_size(); ++i) a.grads()[i] = std::sin(float(i));
+  adam.Step(a.params(), a.grads(), 1e-3f);
+  adam.Step(a.params(), a.grads(), 1e-3f);
+  const std::string p = Path("net.ckpt");
+  SaveCheckpoint(p, a, &adam);
+  SaveCheckpoint(p, a, &adam);  // overwriting is fine
+  for (const auto& e : fs::directory_iterator(dir_))  // no temp file left behind
+    EXPECT_EQ(e.path().filename(), "net.ckpt");
+  EXPECT_EQ(ReadCheckpointConfig(p), c_);
+  Net b(c_);
+  Adam adam2(b.buffer_size());
+  LoadCheckpoint(p, &b, &adam2);
+  EXPECT_EQ(adam2.step(), 2);
+  for (size_t i = 0; i < a.buffer_size(); ++i) {
+    ASSERT_EQ(a.params()[i], b.params()[i]);
+    ASSERT_EQ(adam.m()[i], adam2.m()[i]);
+    ASSERT_EQ(adam.v()[i], adam2.v()[i]);
+  }
+  // weights-only checkpoints load for inference, not for resuming Adam
+  SaveCheckpoint(Path("w.ckpt"), a, nullptr);
+  LoadCheckpoint(Path("w.ckpt"), &b, nullptr);
+  EXPECT_THROW(LoadCheckpoint(Path("w.ckpt"), &b, &adam2), Error);
+}
+
+TEST_F(CheckpointTest, RefusesBadFiles) {
+  Net a(c_);
+  const std::string p = Path("good.ckpt");
+  SaveCheckpoint(p, a, nullptr);
+  std::ifstream in(p, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+  auto write = [&](const char* name, const std::vector<char>& b) {
+    std::ofstream(Path(name), std::ios::binary).write(b.data(), std::streamsize(b.size()));
+    return Path(name);
+  };
+  Net b(c_);
+  b.InitParams(99);
+  const float before = b.params()[100];
+  ExpectRefused(Path("missing.ckpt"), &b, "cannot open");
+  ExpectRefused(write("trunc.ckpt", {bytes.begin(), bytes.begin() + bytes.size() / 2}), &b, "CRC");
+  ExpectRefused(write("short.ckpt", {bytes.begin(), bytes.begin() + 10}), &b, "magic");
+  auto flipped = bytes;
+  flipped[bytes.size() / 3] ^= 0x10;
+  ExpectRefused(write("flip.ckpt", flipped), &b, "CRC");
+  auto foreign = bytes;
+  foreign[0] = 'X';
+  ExpectRefused(write("foreign.ckpt", foreign), &b, "magic");
+  auto newer = bytes;
+  newer[8] = 9;
+  ExpectRefused(write("newer.ckpt", newer), &b, "version");
+  EXPECT_EQ(b.params()[100], before);  // a refused file changes nothing
+  NetConfig other = c_;
+  other.input_size = 128;
+  Net big(other);
+  ExpectRefused(p, &big, "different net");
+}
+
+// three Adam steps against the textbook formula in double
+TEST(AdamTest, MatchesBiasCorrectedFormula) {
+  std::vector<float> p = {1.0f, -2.0f, 0.5f}, g(3);
+  std::vector<double> pd(p.begin(), p.end()), m(3, 0), v(3, 0);
+  Adam adam(3);
+  for (int t = 1; t <= 3; ++t) {
+    for (int i = 0; i < 3; ++i) g[i] = float(2 * pd[i] + 0.1 * t);
+    adam.Step(p.data(), g.data(), 0.01f);
+    for (int i = 0; i < 3; ++i) {
+      m[i] = 0.9 * m[i] + 0.1 * g[i];
+      v[i] = 0.999 * v[i] + 0.001 * double(g[i]) * g[i];
+      const double mh = m[i] / (1 - std::pow(0.9, t)), vh = v[i] / (1 - std::pow(0.999, t));
+      pd[i] -= 0.01 * mh / (std::sqrt(vh) + 1e-8);
+    }
+  }
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(p[i], pd[i], 1e-6);
+  EXPECT_EQ(adam.step(), 3);
+}
+
+TEST(ClipTest, ScalesOnlyAboveTheLimit) {
+  std::vector<float> g = {3.0f, 4.0f};
+  EXPECT_FLOAT_EQ(ClipGradNorm(g.data(), 2, 10.0f), 5.0f);
+  EXPECT_FLOAT_EQ(g[0], 3.0f);
+  EXPECT_FLOAT_EQ(ClipGradNorm(g.data(), 2, 1.0f), 5.0f);
+  EXPECT_NEAR(std::hypot(g[0], g[1]), 1.0, 1e-5);
+  EXPECT_NEAR(g[0] / g[1], 0.75, 1e-6);
+}
+
+TEST(CrcTest, KnownValue) {
+  EXPECT_EQ(Crc32("123456789", 9), 0xCBF43926u);  // the standard check value
+}
+
+}  // namespace
+}  // namespace colonsim::nn
