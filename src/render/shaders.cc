@@ -44,6 +44,7 @@ uniform float u_inv_vessel_scale;
 uniform float u_vessel_width;
 uniform float u_vessel_strength;
 uniform float u_mottle;
+uniform float u_knee;        // linear level where highlight compression starts
 uniform vec2 u_centre_px;
 uniform float u_inv_half_width;
 uniform vec3 u_vignette;      // start, end, strength
@@ -100,14 +101,20 @@ void main() {
   vec3 albedo = mix(u_mucosa * mottle, u_vessel, vessel * u_vessel_strength);
 
   float falloff = u_light_ref2 / (d2 + 1.0);
-  // half vector = l (light at the eye); Schlick's cheap stand-in for
-  // pow(ndl, shininess), since pow is costly on llvmpipe
-  float spec = u_specular * ndl / (u_shininess - u_shininess * ndl + ndl);
-  vec3 lin = u_gain * falloff * (albedo * (ndl + u_ambient) + vec3(spec));
-
   float r = length(gl_FragCoord.xy - u_centre_px) * u_inv_half_width;
   float vignette = 1.0 - u_vignette.z * smoothstep(u_vignette.x, u_vignette.y, r);
-  vec3 c = sqrt(clamp(lin * vignette, 0.0, 1.0));  // display gamma 2
+  float light = u_gain * falloff * vignette;
+  // diffuse: soft knee on the brightest channel instead of a hard clip, so
+  // walls close to the light saturate gradually and stay pink (no
+  // auto-exposure is modelled)
+  vec3 x = light * albedo * (ndl + u_ambient);
+  float m = max(max(x.r, x.g), max(x.b, 1e-6));
+  float t = max(m - u_knee, 0.0) / (1.0 - u_knee);
+  float mc = min(m, u_knee) + (1.0 - u_knee) * t / (1.0 + t);
+  // half vector = l (light at the eye); Schlick's cheap stand-in for
+  // pow(ndl, shininess), since pow is costly on llvmpipe. White, on top.
+  float spec = u_specular * light * ndl / (u_shininess - u_shininess * ndl + ndl);
+  vec3 c = sqrt(min(x * (mc / m) + vec3(spec), 1.0));  // display gamma 2
   frag_colour = vec4(c, 1.0);
 }
 )GLSL";

@@ -1,5 +1,6 @@
 #include "colonsim/render/view.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace colonsim::render {
@@ -39,6 +40,15 @@ bool ProjectPoint(const CameraConfig& config, int width, int height, const geome
   *pixel = Eigen::Vector2d(0.5 * width + f * b.x() / b.z() - 0.5,
                            0.5 * height + f * b.y() / b.z() - 0.5);
   return true;
+}
+
+geometry::Pose CenterlineView(const geometry::Centerline& centerline, double arc_mm,
+                              double look_ahead_mm, const Eigen::Vector3d& down_hint) {
+  const double s = std::clamp(arc_mm, 0.0, centerline.length_mm());
+  const Eigen::Vector3d eye = centerline.PointAt(s);
+  Eigen::Vector3d forward = centerline.PointAt(s + look_ahead_mm) - eye;
+  if (forward.norm() < 1e-6) forward = centerline.TangentAt(s);  // at the caecum end
+  return LookAlong(eye, forward, down_hint);
 }
 
 }  // namespace colonsim::render

@@ -26,6 +26,14 @@ double FocalLengthPx(const CameraConfig& config, int width);
 bool ProjectPoint(const CameraConfig& config, int width, int height, const geometry::Pose& camera,
                   const Eigen::Vector3d& point_mm, Eigen::Vector2d* pixel);
 
+// the view from the centreline at `arc_mm` looking down the lumen: forward
+// is the chord to the point `look_ahead_mm` further on (smoother than the
+// local tangent of a CT centreline), image down as close to `down_hint` as
+// the forward direction allows
+geometry::Pose CenterlineView(const geometry::Centerline& centerline, double arc_mm,
+                              double look_ahead_mm = 15.0,
+                              const Eigen::Vector3d& down_hint = Eigen::Vector3d::UnitZ());
+
 }  // namespace colonsim::render
 
 #endif  // COLONSIM_RENDER_VIEW_H_

@@ -1,0 +1,241 @@
+// Golden-property tests of the endoscope camera on an inline tube: where the
+// dark lumen appears, which way the image is oriented, that vertex updates
+// move the image, and that renderers on two threads agree with one.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "colonsim/common/config.h"
+#include "colonsim/common/error.h"
+#include "colonsim/render/renderer.h"
+#include "colonsim/render/view.h"
+#include "tube.h"
+
+namespace colonsim::render {
+namespace {
+
+using testing::MakeTube;
+using testing::Tube;
+
+double Grey(const Image& im, int x, int y) {
+  const uint8_t* p = im.Pixel(x, y);
+  return 0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2];
+}
+
+// the darkest spot: minimum of the image box-blurred over 1/8 of its width,
+// inside the circle the vignette leaves alone
+Eigen::Vector2d DarkestSpot(const Image& im, double* value = nullptr) {
+  const int w = im.width, h = im.height, k = std::max(1, w / 16), step = std::max(1, w / 64);
+  double best = 1e9;
+  Eigen::Vector2d at(0, 0);
+  for (int y = k; y < h - k; y += step) {
+    for (int x = k; x < w - k; x += step) {
+      if (std::hypot(x - w / 2.0, y - h / 2.0) > 0.45 * w) continue;
+      double s = 0;
+      int n = 0;
+      for (int dy = -k; dy <= k; dy += step)
+        for (int dx = -k; dx <= k; dx += step, ++n) s += Grey(im, x + dx, y + dy);
+      if (s / n < best) best = s / n, at = Eigen::Vector2d(x, y);
+    }
+  }
+  if (value) *value = best;
+  return at;
+}
+
+double MeanGrey(const Image& im, double cx, double cy, double radius) {
+  double s = 0;
+  int n = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x)
+      if (std::hypot(x - cx, y - cy) <= radius) s += Grey(im, x, y), ++n;
+  return s / n;
+}
+
+double MeanAbsDiff(const Image& a, const Image& b) {
+  double s = 0;
+  for (size_t i = 0; i < a.rgb.size(); ++i) s += std::abs(int(a.rgb[i]) - int(b.rgb[i]));
+  return s / a.rgb.size();
+}
+
+geometry::Pose AxisPose(const Tube& t, double s) {
+  return LookAlong(t.Point(s), t.Tangent(s), Eigen::Vector3d(0, 1, 0));
+}
+
+TEST(Renderer, LookingDownTheLumenTheDarkestSpotIsCentral) {
+  Tube tube = MakeTube(400, 25, 0, 0.2);
+  Renderer r(tube.mesh, tube.vertex_arc_mm, 128, 128, CameraConfig());
+  const Image& im = r.Render(AxisPose(tube, 60), 60);
+  ASSERT_EQ(im.width, 128);
+  ASSERT_EQ(im.rgb.size(), 128u * 128 * 3);
+  double dark = 0;
+  Eigen::Vector2d spot = DarkestSpot(im, &dark);
+  EXPECT_LT((spot - Eigen::Vector2d(63.5, 63.5)).norm(), 8.0) << spot.transpose();
+  EXPECT_LT(dark, 20.0);
+  // the near wall at the rim is lit: pink, red above green above blue
+  const uint8_t* rim = im.Pixel(64, 110);
+  EXPECT_GT(rim[0], 80);
+  EXPECT_GT(rim[0], rim[1]);
+  EXPECT_GE(rim[1], rim[2]);
+}
+
+TEST(Renderer, FacingTheWallTheCentreIsBrightAndTheDarkestSpotIsNot) {
+  Tube tube = MakeTube(400, 25, 0, 0.2);
+  Renderer r(tube.mesh, tube.vertex_arc_mm, 128, 128, CameraConfig());
+  Image axis = r.Render(AxisPose(tube, 100), 100);
+  // from 10 mm off the axis, looking at the near wall (15 mm away)
+  geometry::Pose wall = LookAlong(Eigen::Vector3d(10, 0, 100), Eigen::Vector3d(1, 0, 0),
+                                  Eigen::Vector3d(0, 1, 0));
+  const Image& im = r.Render(wall, 100);
+  EXPECT_GT(MeanGrey(im, 63.5, 63.5, 20), 4 * MeanGrey(axis, 63.5, 63.5, 20));
+  double dark = 0;
+  Eigen::Vector2d spot = DarkestSpot(im, &dark);
+  EXPECT_GT((spot - Eigen::Vector2d(63.5, 63.5)).norm(), 30.0) << spot.transpose();
+}
+
+TEST(Renderer, ImageAxesFollowTheBodyFrame) {
+  // a bulge of the wall on the body's +x (right) side, then on +y (down):
+  // the near, lit wall shows up on the right half, then the bottom half
+  Tube tube = MakeTube(400, 25);
+  Renderer r(tube.mesh, tube.vertex_arc_mm, 64, 64, CameraConfig());
+  const geometry::Pose pose = AxisPose(tube, 40);
+  const Eigen::Vector3d right = pose.Right(), down = pose.Down();
+  for (const Eigen::Vector3d& side : {right, down}) {
+    std::vector<Eigen::Vector3f> v = tube.mesh.vertices_mm;
+    for (auto& p : v) {
+      Eigen::Vector3d q = p.cast<double>();
+      const double radial = q.x() * side.x() + q.y() * side.y();
+      if (q.z() > 50 && q.z() < 90 && radial > 15) q -= 15 * side;  // push that side inwards
+      p = q.cast<float>();
+    }
+    r.UpdateVertices(v);
+    const Image& im = r.Render(pose, 40);
+    double plus = 0, minus = 0;
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x) {
+        const double c = side == right ? x - 31.5 : y - 31.5;
+        (c > 0 ? plus : minus) += Grey(im, x, y);
+      }
+    EXPECT_GT(plus, 1.2 * minus) << (side == right ? "right" : "down");
+  }
+}
+
+TEST(Renderer, VertexUpdateMovesTheImageAndRestoringItRestoresIt) {
+  Tube tube = MakeTube(400, 25, 0, 0.2);
+  Renderer r(tube.mesh, tube.vertex_arc_mm, 128, 128, CameraConfig());
+  const geometry::Pose pose = AxisPose(tube, 40);
+  Image rest = r.Render(pose, 40);
+  std::vector<Eigen::Vector3f> v = tube.mesh.vertices_mm;
+  for (auto& p : v)  // a constriction 40-60 mm ahead: the lumen nearly closes
+    if (p.z() > 80 && p.z() < 100) p.head<2>() *= 0.02f;
+  r.UpdateVertices(v);
+  Image squeezed = r.Render(pose, 40);
+  EXPECT_GT(MeanAbsDiff(rest, squeezed), 5.0);
+  EXPECT_GT(MeanGrey(squeezed, 63.5, 63.5, 6), MeanGrey(rest, 63.5, 63.5, 6) + 20);
+  r.UpdateVertices(tube.mesh.vertices_mm);
+  EXPECT_EQ(r.Render(pose, 40).rgb, rest.rgb);
+  EXPECT_THROW(r.UpdateVertices(std::vector<Eigen::Vector3f>(3)), Error);
+}
+
+TEST(Renderer, CullingKeepsTheImageAndDrawsFewerTriangles) {
+  Tube tube = MakeTube(1200, 25, 600, 0.2);
+  Renderer r(tube.mesh, tube.vertex_arc_mm, 128, 128, CameraConfig());
+  const geometry::Pose pose = AxisPose(tube, 300);
+  Image all = r.Render(pose, -1);
+  const int n_all = r.last_triangles_drawn();
+  Image culled = r.Render(pose, 300);
+  EXPECT_LT(r.last_triangles_drawn(), n_all / 2);
+  EXPECT_LT(MeanAbsDiff(all, culled), 1.0);
+  // looking back towards the rectum draws the long window behind instead
+  const geometry::Pose back = LookAlong(tube.Point(300), -tube.Tangent(300), Eigen::Vector3d(0, 1, 0));
+  Image back_all = r.Render(back, -1);
+  Image back_culled = r.Render(back, 300);
+  EXPECT_LT(MeanAbsDiff(back_all, back_culled), 1.0);
+}
+
+TEST(Renderer, WindingIsDetectedEitherWay) {
+  Tube tube = MakeTube(400, 25, 0, 0.2);
+  Tube flipped = tube;
+  for (auto& t : flipped.mesh.triangles) std::swap(t[1], t[2]);
+  Renderer a(tube.mesh, tube.vertex_arc_mm, 64, 64, CameraConfig());
+  Renderer b(flipped.mesh, flipped.vertex_arc_mm, 64, 64, CameraConfig());
+  Renderer c(tube.mesh, {}, 64, 64, CameraConfig());  // no arcs: signed volume, draws all
+  Image ia = a.Render(AxisPose(tube, 60), 60);
+  Image ib = b.Render(AxisPose(tube, 60), 60);
+  Image ic = c.Render(AxisPose(tube, 60), 60);
+  EXPECT_LT(MeanAbsDiff(ia, ib), 0.5);
+  EXPECT_LT(MeanAbsDiff(ia, ic), 1.0);
+  EXPECT_LT(DarkestSpot(ib).x(), 40);
+}
+
+TEST(Renderer, TwoRenderersOnTwoThreadsMatchOne) {
+  Tube tube = MakeTube(600, 25, 400, 0.2);
+  std::vector<geometry::Pose> poses;
+  for (int i = 0; i < 6; ++i) poses.push_back(AxisPose(tube, 50 + 40 * i));
+  std::vector<Image> reference;
+  {
+    Renderer one(tube.mesh, tube.vertex_arc_mm, 96, 96, CameraConfig());
+    for (int i = 0; i < 6; ++i) reference.push_back(one.Render(poses[i], 50 + 40 * i));
+  }
+  // constructed here, rendered there (the env builds renderers, then threads use them)
+  Renderer r1(tube.mesh, tube.vertex_arc_mm, 96, 96, CameraConfig());
+  Renderer r2(tube.mesh, tube.vertex_arc_mm, 96, 96, CameraConfig());
+  std::vector<Image> out1, out2;
+  auto run = [&](Renderer* r, std::vector<Image>* out) {
+    for (int rep = 0; rep < 5; ++rep)
+      for (int i = 0; i < 6; ++i) {
+        const Image& im = r->Render(poses[i], 50 + 40 * i);
+        if (rep == 4) out->push_back(im);
+      }
+  };
+  std::thread t1(run, &r1, &out1), t2(run, &r2, &out2);
+  t1.join();
+  t2.join();
+  ASSERT_EQ(out1.size(), 6u);
+  ASSERT_EQ(out2.size(), 6u);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(out1[i].rgb, reference[i].rgb) << i;
+    EXPECT_EQ(out2[i].rgb, reference[i].rgb) << i;
+  }
+}
+
+TEST(Renderer, Size1024Works) {
+  Tube tube = MakeTube(400, 25, 0, 0.2);
+  Renderer r(tube.mesh, tube.vertex_arc_mm, 1024, 1024, CameraConfig());
+  const Image& im = r.Render(AxisPose(tube, 60), 60);
+  ASSERT_EQ(im.rgb.size(), 1024u * 1024 * 3);
+  EXPECT_LT((DarkestSpot(im) - Eigen::Vector2d(511.5, 511.5)).norm(), 64.0);
+  EXPECT_THROW(Renderer(tube.mesh, tube.vertex_arc_mm, 4, 4, CameraConfig()), Error);
+}
+
+TEST(View, ProjectionPutsTheAxisAtTheCentreAndFollowsTheFieldOfView) {
+  CameraConfig c;
+  const geometry::Pose pose = LookAlong(Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0, 0, 1),
+                                        Eigen::Vector3d(0, 1, 0));
+  Eigen::Vector2d px;
+  ASSERT_TRUE(ProjectPoint(c, 128, 128, pose, Eigen::Vector3d(1, 2, 103), &px));
+  EXPECT_NEAR(px.x(), 63.5, 1e-9);
+  EXPECT_NEAR(px.y(), 63.5, 1e-9);
+  // a point at half the field of view to the right lands on the right edge
+  const double tan_half = std::tan(0.5 * c.fov_deg * M_PI / 180);
+  ASSERT_TRUE(ProjectPoint(c, 128, 128, pose, Eigen::Vector3d(1 + 100 * tan_half, 2, 103), &px));
+  EXPECT_NEAR(px.x(), 127.5, 1e-6);
+  // body +y is image down
+  ASSERT_TRUE(ProjectPoint(c, 128, 128, pose, Eigen::Vector3d(1, 12, 103), &px));
+  EXPECT_GT(px.y(), 63.5);
+  EXPECT_FALSE(ProjectPoint(c, 128, 128, pose, Eigen::Vector3d(1, 2, 0), &px));
+  EXPECT_NEAR(pose.Forward().z(), 1, 1e-12);
+  EXPECT_NEAR(pose.Down().y(), 1, 1e-12);
+}
+
+TEST(CameraConfig, ShippedFileReadsCompletelyAndBadValuesThrow) {
+  Config cfg = Config::LoadFile(std::string(COLONSIM_ROOT) + "/configs/camera.yaml");
+  CameraConfig c = CameraConfigFromYaml(cfg);
+  EXPECT_NO_THROW(cfg.CheckAllUsed());
+  EXPECT_DOUBLE_EQ(c.fov_deg, 90.5);
+  EXPECT_THROW(CameraConfigFromYaml(Config::LoadString("fov_deg: 200", "t")), Error);
+  EXPECT_THROW(CameraConfigFromYaml(Config::LoadString("near_mm: 5\nfar_mm: 4", "t")), Error);
+}
+
+}  // namespace
+}  // namespace colonsim::render
