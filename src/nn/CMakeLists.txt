@@ -1,6 +1,6 @@
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 colonsim_add_module(nn
-  SOURCES checkpoint.cc layers.cc net.cc net_config.cc optim.cc
+  SOURCES checkpoint.cc kernels.cc layers.cc net.cc net_config.cc optim.cc
   DEPS Eigen3::Eigen colonsim_common)
 target_link_libraries(colonsim_nn PRIVATE OpenMP::OpenMP_CXX)
 # the net splits its batch over threads itself; Eigen must not spawn its own

@@ -73,21 +73,23 @@ void ActBackward(Activation act, int n, const T* a, const T* z, T* d) {
 
 template <typename In, typename T>
 void Im2Col(const ConvGeom& g, const In* in, T scale, int y0, int y1, T* col) {
-  const int run = g.k * g.ch;  // one kernel row of a patch is contiguous in HWC
+  const int run = g.k * g.ch, patch = g.patch(), width = g.side * g.ch;
+  // uint8 input: each input row is converted once (vectorised), then copied
+  constexpr int kMaxRow = 4096;
+  T row_buf[std::is_same_v<In, T> ? 1 : kMaxRow];
   for (int y = y0; y < y1; ++y) {
-    for (int x = 0; x < g.p; ++x) {
-      for (int ky = 0; ky < g.k; ++ky) {
-        const In* src = in + (static_cast<size_t>(y * g.stride + ky) * g.side + x * g.stride) * g.ch;
-        if constexpr (std::is_same_v<In, T>) {
-          if (scale == T(1)) {
-            std::memcpy(col, src, sizeof(T) * run);
-            col += run;
-            continue;
-          }
-        }
-        for (int j = 0; j < run; ++j) col[j] = static_cast<T>(src[j]) * scale;
-        col += run;
+    for (int ky = 0; ky < g.k; ++ky) {
+      const In* src = in + static_cast<size_t>(y * g.stride + ky) * width;
+      const T* row;
+      if constexpr (std::is_same_v<In, T>) {
+        row = src;
+      } else {
+        for (int j = 0; j < width; ++j) row_buf[j] = static_cast<T>(src[j]) * scale;
+        row = row_buf;
       }
+      T* dst = col + static_cast<size_t>(y - y0) * g.p * patch + ky * run;
+      for (int x = 0; x < g.p; ++x)
+        std::memcpy(dst + static_cast<size_t>(x) * patch, row + x * g.stride * g.ch, sizeof(T) * run);
     }
   }
 }

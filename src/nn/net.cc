@@ -6,8 +6,10 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <type_traits>
 
 #include "colonsim/common/error.h"
+#include "colonsim/nn/kernels.h"
 #include "colonsim/nn/layers.h"
 
 namespace colonsim::nn {
@@ -35,6 +37,12 @@ inline std::pair<int, int> SplitCols(int n, int t, int nt) {
   int units = (n + 15) / 16;
   auto [u0, u1] = Split(units, t, nt);
   return {std::min(n, u0 * 16), std::min(n, u1 * 16)};
+}
+
+// float nets on AVX-512 run conv1 with the direct kernels (nn/kernels.h)
+template <typename T>
+bool DirectConv1() {
+  return std::is_same_v<T, float> && HaveConv1Kernels();
 }
 
 }  // namespace
@@ -75,6 +83,7 @@ struct NetT<T>::Workspace {
   std::vector<T> dh_next, dc_next, dhp;    // [B, H]
   struct Thread {
     std::vector<T> col, dcol, da1, dw1, db1, dw2, db2;
+    std::vector<float> img;  // the sample's pixels as floats (direct conv1 kernels)
   };
   std::vector<Thread> th;
 
@@ -88,7 +97,7 @@ struct NetT<T>::Workspace {
     if (th.size() < size_t(nt)) th.resize(nt);
     const size_t col = std::max<size_t>(size_t(kBlockPositions + s.p1) * s.k1,
                                         size_t(kBlockPositions + s.p2) * s.k2);
-    for (auto& t : th) Grow(t.col, col);
+    for (auto& t : th) Grow(t.col, col), Grow(t.img, size_t(s.s0) * s.s0 * kInChannels);
     if (!train) return;
     Grow(dl, size_t(n) * s.act_dim), Grow(dv, n), Grow(dhs, n * H);
     Grow(da3, size_t(n) * s.hidden), Grow(da2, size_t(n) * s.flat), Grow(dgates, n * 4 * H);
@@ -248,6 +257,17 @@ void NetT<T>::Encode(Workspace& ws, int N) {
     for (int task = lo1; task < hi1; ++task) {
       const int n = task / nb1, y0 = (task % nb1) * r1, y1 = std::min(s.p1, y0 + r1);
       const size_t o = n * A1 + size_t(y0) * s.p1 * kConv1Out;
+      if constexpr (std::is_same_v<T, float>) {
+        if (DirectConv1<T>()) {
+          float* img = ws.th[t].img.data();
+          PixelsToFloat(ws.obs + n * A0, s.s0, y0 * kConv1Stride,
+                        (y1 - 1) * kConv1Stride + kConv1K, img);
+          Conv1ForwardDirect(img, s.s0, s.p1, P(kC1W), P(kC1B), y0, y1, &ws.a1[o]);
+          BiasActForward<T>(act, (y1 - y0) * s.p1, kConv1Out, nullptr, &ws.a1[o],
+                            sw ? &ws.z1[o] : nullptr);
+          continue;
+        }
+      }
       Im2Col<uint8_t, T>(g1, ws.obs + n * A0, T(1) / T(255), y0, y1, col);
       ConvForward<T>(act, (y1 - y0) * s.p1, s.k1, kConv1Out, col, P(kC1W), P(kC1B),
                      &ws.a1[o], sw ? &ws.z1[o] : nullptr);
@@ -440,6 +460,13 @@ void NetT<T>::BackwardEncoder(Workspace& ws) {
         Col2ImAdd<T>(g2, th.dcol.data(), y0, y1, da1);
       }
       ActBackward<T>(act, A1, &ws.a1[n * A1], sw ? &ws.z1[n * A1] : nullptr, da1);
+      if constexpr (std::is_same_v<T, float>) {
+        if (DirectConv1<T>()) {  // conv1: weights only, the image needs no gradient
+          PixelsToFloat(ws.obs + n * A0, s.s0, 0, s.s0, th.img.data());
+          Conv1BackwardWeightsDirect(th.img.data(), s.s0, s.p1, da1, 0, s.p1, dw1, db1);
+          continue;
+        }
+      }
       for (int y0 = 0; y0 < s.p1; y0 += r1) {  // conv1: weights only, the image needs none
         const int y1 = std::min(s.p1, y0 + r1);
         Im2Col<uint8_t, T>(g1, ws.obs + n * A0, T(1) / T(255), y0, y1, th.col.data());

@@ -36,7 +36,8 @@ void ActBackward(Activation act, int n, const T* a, const T* z, T* d);
 
 // --------------------------------- im2col -----------------------------------
 // Shapes: in [side, side, ch] HWC; out rows y0..y1 of the [p, p] output grid;
-// col [(y1 - y0) * p, k * k * ch], patch order (ky, kx, c); col = in * scale.
+// col [(y1 - y0) * p, k * k * ch], patch order (ky, kx, c); col = in * scale
+// when In is uint8 (pixels), col = in for float input (scale ignored).
 struct ConvGeom {
   int side = 0, ch = 0, k = 0, stride = 0, p = 0;
   int patch() const { return k * k * ch; }
