@@ -2,10 +2,11 @@
 fov_deg: 90.5            # deg, full field of view across the image width; the authors' Unity scene
 near_mm: 1.0             # mm, near clip plane; the lens touches the wall at ~0 mm, 1 mm keeps depth precision
 far_mm: 500.0            # mm, far clip plane; beyond cull_ahead_mm nothing is drawn anyway
-light_ref_mm: 20.0       # mm, distance at which a wall facing the tip is lit at full strength (inverse square beyond); ~ the colon radius
+light_ref_mm: 25.0       # mm, distance at which a wall facing the tip is lit at full strength (inverse square beyond); ~ the colon radius
 light_gain: 1.0          # -, exposure multiplier (auto-exposure is not modelled)
 ambient: 0.01            # -, inter-reflected light relative to the tip light (also falls off), keeps grazing walls faintly visible
 specular: 0.50           # -, strength of the wet-mucosa highlight (co-located light and lens)
+display_curve: 0.5       # -, output curve: 0 linear (far lumen very dark), 1 gamma 2 (sqrt, flatter); ours, tuned by eye
 highlight_knee: 0.7      # -, linear level above which brightness is compressed softly instead of clipped (no auto-exposure)
 shininess: 60.0          # -, highlight sharpness (Schlick's approximation of a Blinn-Phong exponent)
 mucosa_r: 0.85           # -, mucosa albedo red; pink-red as in Kvasir frames (the authors' texture source)

@@ -15,6 +15,7 @@ CameraConfig CameraConfigFromYaml(const Config& cfg) {
   c.ambient = cfg.GetDouble("ambient", c.ambient, 0.0, 1.0);
   c.specular = cfg.GetDouble("specular", c.specular, 0.0, 10.0);
   c.shininess = cfg.GetDouble("shininess", c.shininess, 1.0, 1000.0);
+  c.display_curve = cfg.GetDouble("display_curve", c.display_curve, 0.0, 1.0);
   c.highlight_knee = cfg.GetDouble("highlight_knee", c.highlight_knee, 0.05, 0.99);
   c.mucosa_r = cfg.GetDouble("mucosa_r", c.mucosa_r, 0.0, 1.0);
   c.mucosa_g = cfg.GetDouble("mucosa_g", c.mucosa_g, 0.0, 1.0);

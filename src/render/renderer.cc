@@ -119,6 +119,7 @@ void Renderer::Impl::SetStaticUniforms() {
   glUniform1f(loc("u_vessel_strength"), static_cast<float>(c.vessel_strength));
   glUniform1f(loc("u_mottle"), static_cast<float>(c.mottle_strength));
   glUniform1f(loc("u_knee"), static_cast<float>(c.highlight_knee));
+  glUniform1f(loc("u_display_curve"), static_cast<float>(c.display_curve));
   glUniform2f(loc("u_centre_px"), width * 0.5f, height * 0.5f);
   glUniform1f(loc("u_inv_half_width"), 2.0f / width);
   glUniform3f(loc("u_vignette"), c.vignette_start, c.vignette_end, c.vignette_strength);

@@ -44,6 +44,7 @@ uniform float u_inv_vessel_scale;
 uniform float u_vessel_width;
 uniform float u_vessel_strength;
 uniform float u_mottle;
+uniform float u_display_curve;
 uniform float u_knee;        // linear level where highlight compression starts
 uniform vec2 u_centre_px;
 uniform float u_inv_half_width;
@@ -114,7 +115,10 @@ void main() {
   // half vector = l (light at the eye); Schlick's cheap stand-in for
   // pow(ndl, shininess), since pow is costly on llvmpipe. White, on top.
   float spec = u_specular * light * ndl / (u_shininess - u_shininess * ndl + ndl);
-  vec3 c = sqrt(min(x * (mc / m) + vec3(spec), 1.0));  // display gamma 2
+  // display curve: 0 keeps the linear falloff (steep, dark far lumen), 1 is
+  // a gamma of 2 (sqrt); in between a blend, since pow is costly here
+  vec3 lin_out = min(x * (mc / m) + vec3(spec), 1.0);
+  vec3 c = mix(lin_out, sqrt(lin_out), u_display_curve);
   frag_colour = vec4(c, 1.0);
 }
 )GLSL";

@@ -13,11 +13,12 @@ struct CameraConfig {
   double near_mm = 1.0;    // near clip plane
   double far_mm = 500.0;   // far clip plane
   // ------------------------------ light at the tip ---------------------------
-  double light_ref_mm = 20.0;      // distance at which a wall facing the tip is lit at full strength
+  double light_ref_mm = 25.0;      // distance at which a wall facing the tip is lit at full strength
   double light_gain = 1.0;         // exposure multiplier on the whole light
   double ambient = 0.01;           // light reaching every surface, relative to the tip light
   double specular = 0.50;          // strength of the wet-mucosa highlight
   double shininess = 60.0;         // Blinn-Phong exponent of the highlight
+  double display_curve = 0.5;      // 0 = linear output (steep falloff), 1 = gamma 2 (sqrt)
   double highlight_knee = 0.7;     // linear level above which brightness is compressed, not clipped
   // ---------------------------------- mucosa ---------------------------------
   double mucosa_r = 0.85, mucosa_g = 0.25, mucosa_b = 0.17;  // base albedo, linear RGB

@@ -1,0 +1,169 @@
+// The detector: greyscale (OpenCV), box blur, circular crop, a threshold
+// between the crop's darkest grey levels and its mean (clamped to an
+// absolute darkness range),
+// connected regions by flood fill over preallocated buffers, and the darkest
+// region that is big enough and distinct from the rest of the crop.
+#include "colonsim/vision/lumen.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "colonsim/common/error.h"
+
+namespace colonsim::vision {
+
+LumenConfig LumenConfigFromYaml(const Config& cfg) {
+  LumenConfig c;
+  c.crop_diameter = cfg.GetDouble("crop_diameter", c.crop_diameter, 0.1, 1.5);
+  c.blur_px_at_128 = cfg.GetDouble("blur_px_at_128", c.blur_px_at_128, 0.0, 31.0);
+  c.dark_percentile = cfg.GetDouble("dark_percentile", c.dark_percentile, 0.0, 0.5);
+  c.threshold_rel = cfg.GetDouble("threshold_rel", c.threshold_rel, 0.0, 1.0);
+  c.threshold_min = cfg.GetDouble("threshold_min", c.threshold_min, 0.0, 255.0);
+  c.threshold_max = cfg.GetDouble("threshold_max", c.threshold_max, 0.0, 255.0);
+  if (c.threshold_max < c.threshold_min)
+    throw Error("config " + cfg.where() + ": threshold_max must be >= threshold_min");
+  c.min_area = cfg.GetDouble("min_area", c.min_area, 0.0, 1.0);
+  c.max_contrast = cfg.GetDouble("max_contrast", c.max_contrast, 0.0, 1.0);
+  return c;
+}
+
+struct LumenDetector::Impl {
+  LumenConfig config;
+  int width = 0, height = 0;
+  cv::Mat grey, blurred;
+  std::vector<uint8_t> crop;     // 1 inside the circular crop
+  int crop_pixels = 0;
+  int blur = 1;
+  std::vector<int32_t> label;    // -1 unvisited dark, -2 not dark, >= 0 region
+  std::vector<int32_t> stack;
+  std::vector<uint8_t> region;
+  struct Region {
+    int area = 0;
+    double sum_x = 0, sum_y = 0, sum_grey = 0;
+  };
+  std::vector<Region> regions;
+
+  void Prepare(int w, int h);
+};
+
+void LumenDetector::Impl::Prepare(int w, int h) {
+  if (w == width && h == height) return;
+  width = w;
+  height = h;
+  const size_t n = static_cast<size_t>(w) * h;
+  crop.assign(n, 0);
+  crop_pixels = 0;
+  const double cx = (w - 1) / 2.0, cy = (h - 1) / 2.0;
+  const double r = 0.5 * config.crop_diameter * w;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) {
+        crop[static_cast<size_t>(y) * w + x] = 1;
+        ++crop_pixels;
+      }
+  blur = static_cast<int>(std::lround(config.blur_px_at_128 * w / 128.0));
+  if (blur > 1 && blur % 2 == 0) ++blur;
+  label.assign(n, 0);
+  stack.assign(n, 0);
+  region.assign(n, 0);
+  regions.reserve(256);
+}
+
+LumenDetector::LumenDetector(const LumenConfig& config) : impl_(std::make_unique<Impl>()) {
+  impl_->config = config;
+}
+LumenDetector::~LumenDetector() = default;
+
+Lumen LumenDetector::Detect(const Image& rgb) {
+  Impl& m = *impl_;
+  if (rgb.width <= 0 || rgb.height <= 0 ||
+      rgb.rgb.size() != static_cast<size_t>(rgb.width) * rgb.height * 3)
+    throw Error("lumen: image of " + std::to_string(rgb.width) + "x" +
+                std::to_string(rgb.height) + " has " + std::to_string(rgb.rgb.size()) + " bytes");
+  m.Prepare(rgb.width, rgb.height);
+  const int w = m.width, h = m.height;
+  const cv::Mat in(h, w, CV_8UC3, const_cast<uint8_t*>(rgb.rgb.data()));
+  cv::cvtColor(in, m.grey, cv::COLOR_RGB2GRAY);
+  const cv::Mat* g = &m.grey;
+  if (m.blur > 1) {
+    cv::blur(m.grey, m.blurred, cv::Size(m.blur, m.blur));
+    g = &m.blurred;
+  }
+  const uint8_t* px = g->ptr<uint8_t>(0);  // continuous: created by OpenCV at w x h
+
+  // threshold from the crop's statistics: a fraction of the way from its
+  // dark end (a low percentile) up to its mean
+  const size_t n = static_cast<size_t>(w) * h;
+  int hist[256] = {0};
+  for (size_t i = 0; i < n; ++i) hist[px[i]] += m.crop[i];
+  double sum = 0;
+  for (int v = 0; v < 256; ++v) sum += static_cast<double>(v) * hist[v];
+  const double mean = m.crop_pixels > 0 ? sum / m.crop_pixels : 0;
+  const LumenConfig& c = m.config;
+  int dark = 0;
+  for (int acc = 0; dark < 255; ++dark) {
+    acc += hist[dark];
+    if (acc > c.dark_percentile * m.crop_pixels) break;
+  }
+  const double threshold =
+      std::clamp(dark + c.threshold_rel * (mean - dark), c.threshold_min, c.threshold_max);
+  for (size_t i = 0; i < n; ++i) m.label[i] = (m.crop[i] && px[i] <= threshold) ? -1 : -2;
+
+  // 4-connected regions of dark pixels
+  m.regions.clear();
+  for (size_t seed = 0; seed < n; ++seed) {
+    if (m.label[seed] != -1) continue;
+    const int id = static_cast<int>(m.regions.size());
+    m.regions.emplace_back();
+    Impl::Region& reg = m.regions.back();
+    int top = 0;
+    m.stack[top++] = static_cast<int32_t>(seed);
+    m.label[seed] = id;
+    while (top > 0) {
+      const int i = m.stack[--top];
+      const int x = i % w, y = i / w;
+      ++reg.area;
+      reg.sum_x += x;
+      reg.sum_y += y;
+      reg.sum_grey += px[i];
+      // each pixel is pushed once (labelled on push), so the stack holds <= n
+      if (x > 0 && m.label[i - 1] == -1) m.label[i - 1] = id, m.stack[top++] = i - 1;
+      if (x + 1 < w && m.label[i + 1] == -1) m.label[i + 1] = id, m.stack[top++] = i + 1;
+      if (y > 0 && m.label[i - w] == -1) m.label[i - w] = id, m.stack[top++] = i - w;
+      if (y + 1 < h && m.label[i + w] == -1) m.label[i + w] = id, m.stack[top++] = i + w;
+    }
+  }
+
+  // the darkest region that is large enough and distinct from the rest
+  Lumen out;
+  out.threshold = threshold;
+  const double min_area = std::max(1.0, c.min_area * m.crop_pixels);
+  int best = -1;
+  double best_mean = 1e9;
+  for (int r = 0; r < static_cast<int>(m.regions.size()); ++r) {
+    const Impl::Region& reg = m.regions[r];
+    if (reg.area < min_area) continue;
+    const double region_mean = reg.sum_grey / reg.area;
+    const int rest = m.crop_pixels - reg.area;
+    const double rest_mean = rest > 0 ? (sum - reg.sum_grey) / rest : 0;
+    if (rest > 0 && region_mean > c.max_contrast * rest_mean) continue;
+    if (region_mean < best_mean) best_mean = region_mean, best = r;
+  }
+  std::fill(m.region.begin(), m.region.end(), 0);
+  if (best < 0) return out;
+  const Impl::Region& reg = m.regions[best];
+  for (size_t i = 0; i < n; ++i) m.region[i] = m.label[i] == best;
+  out.detected = true;
+  out.center_px = Eigen::Vector2d(reg.sum_x / reg.area, reg.sum_y / reg.area);
+  out.area_px = reg.area;
+  out.mean_grey = best_mean;
+  const Eigen::Vector2d centre((w - 1) / 2.0, (h - 1) / 2.0);
+  out.ld = std::min(1.0, (out.center_px - centre).norm() / (0.5 * w));
+  return out;
+}
+
+const std::vector<uint8_t>& LumenDetector::region_mask() const { return impl_->region; }
+const LumenConfig& LumenDetector::config() const { return impl_->config; }
+
+}  // namespace colonsim::vision
