@@ -1,0 +1,306 @@
+#include "colonsim/metrics/report.h"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "colonsim/common/error.h"
+
+namespace colonsim::metrics {
+namespace {
+
+using nlohmann::ordered_json;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kSignificantDigits = 10;
+
+// the trajectory columns, in file order
+const std::vector<std::string>& TrajectoryColumns() {
+  static const std::vector<std::string> kColumns = {
+      "time_s", "x_mm",   "y_mm",        "z_mm",         "qw",       "qx",
+      "qy",     "qz",     "ld",          "detected",     "a_pitch",  "a_yaw",
+      "a_roll", "reward", "max_wall_mm", "perforations", "progress", "insertion_mm_s"};
+  return kColumns;
+}
+
+// rounding to the file's precision before nlohmann prints the shortest form:
+// last-bit differences (e.g. FMA on another machine) then rarely reach the text
+ordered_json JsonNumber(double v) {
+  if (!std::isfinite(v)) return nullptr;  // JSON has no NaN; the reader maps null back
+  double rounded = v;
+  ParseDouble(FormatDouble(v), &rounded);
+  return rounded;
+}
+
+double JsonToDouble(const ordered_json& j) { return j.is_number() ? j.get<double>() : kNaN; }
+
+ordered_json StatJson(const MetricStat& st) {
+  ordered_json j;
+  j["mean"] = JsonNumber(st.mean);
+  j["std"] = JsonNumber(st.std);
+  j["n"] = st.n;
+  return j;
+}
+
+MetricStat StatFromJson(const std::string& name, const ordered_json& j) {
+  MetricStat st;
+  st.name = name;
+  st.mean = j.contains("mean") ? JsonToDouble(j["mean"]) : kNaN;
+  st.std = j.contains("std") ? JsonToDouble(j["std"]) : kNaN;
+  st.n = j.contains("n") && j["n"].is_number() ? j["n"].get<int>() : 0;
+  return st;
+}
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) cells.push_back(cell);
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
+}
+
+std::string ReadFile(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw Error("cannot read " + std::string(what) + " " + path + ": " + std::strerror(errno) +
+                "; hint: check the path (an eval --out folder holds it)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+// ------------------------------- plumbing ----------------------------------
+
+std::string FormatDouble(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  auto res =
+      std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, kSignificantDigits);
+  return std::string(buf, res.ptr);
+}
+
+bool ParseDouble(const std::string& text, double* v) {
+  const char* begin = text.data();
+  const char* end = begin + text.size();
+  if (begin != end && *begin == '+') ++begin;  // from_chars rejects a leading '+'
+  if (begin == end) return false;
+  auto res = std::from_chars(begin, end, *v);
+  return res.ec == std::errc() && res.ptr == end;
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  auto fail = [&path](const std::string& why) {
+    throw Error("cannot write " + path + ": " + why +
+                "; hint: the directory must exist and be writable (pick another --out)");
+  };
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (f == nullptr) fail(std::strerror(errno));
+  const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const int write_errno = errno;
+  const bool closed = std::fclose(f) == 0;
+  if (!wrote || !closed) {
+    std::remove(tmp.c_str());
+    fail(std::strerror(wrote ? errno : write_errno));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int rename_errno = errno;
+    std::remove(tmp.c_str());
+    fail(std::strerror(rename_errno));
+  }
+}
+
+std::string TrajectoryPath(const std::string& dir, int episode_index) {
+  std::string p = dir;
+  if (!p.empty() && p.back() != '/') p += '/';
+  return p + "trajectory_" + std::to_string(episode_index) + ".csv";
+}
+
+// ------------------------------- episodes.csv ------------------------------
+
+std::string EpisodesCsvText(const std::vector<EpisodeMetrics>& episodes) {
+  // appends only: GCC 12 misreads `"," + std::string` as overlapping (-Wrestrict)
+  std::string out = "index,seed,end";
+  for (const std::string& key : MetricKeys()) out.append(",").append(key);
+  out += ",wall_clock_s,real_time_factor\n";
+  for (const EpisodeMetrics& m : episodes) {
+    out.append(std::to_string(m.index)).append(",").append(std::to_string(m.seed));
+    out.append(",").append(EndName(m.end));
+    for (const std::string& key : MetricKeys())
+      out.append(",").append(FormatDouble(MetricValue(m, key)));
+    out.append(",").append(FormatDouble(m.wall_clock_s));
+    out.append(",").append(FormatDouble(m.real_time_factor)).append("\n");
+  }
+  return out;
+}
+
+void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeMetrics>& episodes) {
+  WriteFileAtomic(path, EpisodesCsvText(episodes));
+}
+
+// ---------------------------- trajectory_<k>.csv ---------------------------
+
+std::string TrajectoryCsvText(const std::vector<StepRecord>& steps) {
+  std::string out;
+  out.reserve(160 * (steps.size() + 1));
+  for (size_t c = 0; c < TrajectoryColumns().size(); ++c)
+    out.append(c ? "," : "").append(TrajectoryColumns()[c]);
+  out += '\n';
+  for (const StepRecord& r : steps) {
+    const Eigen::Quaterniond& q = r.tip_orientation;
+    const double row[] = {r.time_s, r.tip_mm.x(), r.tip_mm.y(), r.tip_mm.z(), q.w(),
+                          q.x(),    q.y(),        q.z(),        r.ld};
+    for (size_t c = 0; c < std::size(row); ++c)
+      out.append(c ? "," : "").append(FormatDouble(row[c]));
+    out += r.detected ? ",1" : ",0";
+    for (int a : r.action) out.append(",").append(std::to_string(a));
+    out.append(",").append(FormatDouble(r.reward));
+    out.append(",").append(FormatDouble(r.max_wall_displacement_mm));
+    out.append(",").append(std::to_string(r.perforations));
+    out.append(",").append(FormatDouble(r.progress));
+    out.append(",").append(FormatDouble(r.insertion_mm_s)).append("\n");
+  }
+  return out;
+}
+
+void WriteTrajectoryCsv(const std::string& path, const std::vector<StepRecord>& steps) {
+  WriteFileAtomic(path, TrajectoryCsvText(steps));
+}
+
+std::vector<StepRecord> ReadTrajectoryCsv(const std::string& path) {
+  std::istringstream in(ReadFile(path, "trajectory"));
+  std::string line;
+  if (!std::getline(in, line))
+    throw Error(path + ": empty file; hint: expected a trajectory_<k>.csv from colonsim eval");
+  const std::vector<std::string> header = SplitCsv(line);
+  // column index of every known name; insertion_mm_s is optional (newest column)
+  std::vector<int> col(TrajectoryColumns().size(), -1);
+  for (size_t c = 0; c < TrajectoryColumns().size(); ++c) {
+    for (size_t h = 0; h < header.size(); ++h)
+      if (header[h] == TrajectoryColumns()[c]) col[c] = static_cast<int>(h);
+    if (col[c] < 0 && TrajectoryColumns()[c] != "insertion_mm_s")
+      throw Error(path + ": no column '" + TrajectoryColumns()[c] +
+                  "'; hint: expected a trajectory_<k>.csv from colonsim eval");
+  }
+  std::vector<StepRecord> steps;
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    const std::vector<std::string> cells = SplitCsv(line);
+    double v[32];
+    for (size_t c = 0; c < col.size(); ++c) {
+      v[c] = 0;
+      if (col[c] < 0) continue;
+      if (col[c] >= static_cast<int>(cells.size()) || !ParseDouble(cells[col[c]], &v[c]))
+        throw Error(path + ":" + std::to_string(line_no) + ": bad or missing value in column '" +
+                    TrajectoryColumns()[c] + "'; hint: the file may be truncated or edited");
+    }
+    StepRecord r;
+    r.time_s = v[0];
+    r.tip_mm = Eigen::Vector3d(v[1], v[2], v[3]);
+    r.tip_orientation = Eigen::Quaterniond(v[4], v[5], v[6], v[7]);
+    r.ld = v[8];
+    r.detected = v[9] != 0;
+    for (int a = 0; a < 3; ++a) r.action[a] = static_cast<int>(v[10 + a]);
+    r.reward = v[13];
+    r.max_wall_displacement_mm = v[14];
+    r.perforations = static_cast<int>(v[15]);
+    r.progress = v[16];
+    r.insertion_mm_s = v[17];
+    steps.push_back(r);
+  }
+  return steps;
+}
+
+// ------------------------------- summary.json ------------------------------
+
+ordered_json MetricsJson(const Summary& summary) {
+  ordered_json j = ordered_json::object();
+  for (const MetricStat& st : summary.metrics) j[st.name] = StatJson(st);
+  return j;
+}
+
+ordered_json SummaryJson(const Summary& summary, const RunInfo& run) {
+  ordered_json j;
+  j["metrics"] = MetricsJson(summary);
+  ordered_json counts;
+  counts["episodes"] = summary.episodes;
+  counts["success"] = summary.successes;
+  for (const auto& [name, n] : summary.end_counts) counts[name] = n;
+  j["counts"] = counts;
+  ordered_json timing;
+  timing["total_s"] = JsonNumber(summary.timing.total_wall_s);
+  timing["total_steps"] = JsonNumber(summary.timing.total_steps);
+  timing["steps_per_s"] = JsonNumber(summary.timing.steps_per_s);
+  timing["real_time_factor"] = StatJson(summary.timing.real_time_factor);
+  j["timing"] = timing;
+  j["config"] = run.config;
+  j["version"] = run.version;
+  j["episodes"] = summary.episodes;
+  j["controller"] = run.controller;
+  j["colon"] = run.colon;
+  return j;
+}
+
+std::string SummaryJsonText(const Summary& summary, const RunInfo& run) {
+  return SummaryJson(summary, run).dump(2) + "\n";
+}
+
+void WriteSummaryJson(const std::string& path, const Summary& summary, const RunInfo& run) {
+  WriteFileAtomic(path, SummaryJsonText(summary, run));
+}
+
+SummaryFile ReadSummaryJson(const std::string& path) {
+  const std::string text = ReadFile(path, "summary");
+  ordered_json j = ordered_json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object())
+    throw Error(path + ": not valid JSON; hint: expected a summary.json from colonsim eval");
+  if (!j.contains("metrics") || !j["metrics"].is_object())
+    throw Error(path + ": no \"metrics\" object; hint: expected a summary.json from colonsim eval");
+  SummaryFile f;
+  for (const auto& [name, stat] : j["metrics"].items()) {
+    if (!stat.is_object())
+      throw Error(path + ": metric '" + name + "' is not an object; hint: {mean, std, n}");
+    f.summary.metrics.push_back(StatFromJson(name, stat));
+  }
+  if (j.contains("counts") && j["counts"].is_object()) {
+    for (const auto& [name, n] : j["counts"].items()) {
+      if (!n.is_number_integer()) continue;
+      if (name == "episodes") continue;
+      if (name == "success")
+        f.summary.successes = n.get<int>();
+      else
+        f.summary.end_counts.emplace_back(name, n.get<int>());
+    }
+  }
+  if (j.contains("episodes") && j["episodes"].is_number_integer())
+    f.summary.episodes = j["episodes"].get<int>();
+  if (j.contains("timing") && j["timing"].is_object()) {
+    const ordered_json& t = j["timing"];
+    if (t.contains("total_s")) f.summary.timing.total_wall_s = JsonToDouble(t["total_s"]);
+    if (t.contains("total_steps")) f.summary.timing.total_steps = JsonToDouble(t["total_steps"]);
+    if (t.contains("steps_per_s")) f.summary.timing.steps_per_s = JsonToDouble(t["steps_per_s"]);
+    if (t.contains("real_time_factor") && t["real_time_factor"].is_object())
+      f.summary.timing.real_time_factor = StatFromJson("real_time_factor", t["real_time_factor"]);
+  }
+  auto str = [&j](const char* key) {
+    return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : std::string();
+  };
+  f.run.version = str("version");
+  f.run.controller = str("controller");
+  f.run.colon = str("colon");
+  if (j.contains("config")) f.run.config = j["config"];
+  return f;
+}
+
+}  // namespace colonsim::metrics
