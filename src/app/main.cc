@@ -11,6 +11,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", COLONSIM_VERSION);
   app.require_subcommand(1);
   colonsim::app::AddColonsCommand(app);
+  colonsim::app::AddRenderCommand(app);
+  colonsim::app::AddEvalCommand(app);
+  colonsim::app::AddBenchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -8,6 +8,12 @@ namespace colonsim::app {
 
 // colons generate | colons info
 void AddColonsCommand(CLI::App& app);
+// render: one camera view from a point along the centreline
+void AddRenderCommand(CLI::App& app);
+// eval, table: headless evaluation and its comparison table
+void AddEvalCommand(CLI::App& app);
+// bench world | bench env
+void AddBenchCommand(CLI::App& app);
 
 }  // namespace colonsim::app
 

@@ -1,0 +1,55 @@
+// Headless evaluation: episodes of a controller on a colon, recorded step by
+// step for the metrics, the trajectory files and the supervision video.
+#ifndef COLONSIM_APP_EVALUATION_H_
+#define COLONSIM_APP_EVALUATION_H_
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "colonsim/common/config.h"
+#include "colonsim/control/controller.h"
+#include "colonsim/env/colon_env.h"
+#include "colonsim/metrics/metrics.h"
+
+namespace colonsim::app {
+
+// "rule-based", "random" or "policy:PATH"; settings from the root config's
+// rule_based section; throws Error on an unknown spec or a bad checkpoint
+std::unique_ptr<control::Controller> MakeController(const std::string& spec, const Config& root);
+
+struct EvalRequest {
+  std::string colon;             // C0..C3 or a mesh path
+  std::string centerline;        // optional centreline CSV for a mesh path
+  std::string controller;        // as MakeController takes it
+  int episodes = 10;
+  uint64_t seed = 0;
+  std::string out_dir;
+  bool video = false;            // the first episode's 1024 view as a video
+  int video_size = 1024;
+  int threads = 1;               // episodes run in parallel, one env each
+};
+
+struct EvalResult {
+  std::vector<metrics::EpisodeMetrics> episodes;  // finished ones, by index
+  metrics::Summary summary;
+  bool interrupted = false;
+};
+
+// runs one episode: the env is reset with `seed`, the controller acts until
+// the episode ends or `stop` is set (then the end is kInterrupted); `on_step`
+// (may be empty) sees the env after every step, for videos
+metrics::Episode RunEpisode(env::ColonEnv& env, control::Controller& controller, int index, uint64_t seed,
+                            const std::atomic<bool>* stop,
+                            const std::function<void(const env::ColonEnv&)>& on_step);
+
+// the whole evaluation of one colon, writing episodes.csv, trajectory_<k>.csv,
+// trajectory.png, summary.json (and the video) into out_dir as it goes, with
+// a status line on stderr; `stop` (Ctrl-C) ends it keeping finished episodes
+EvalResult Evaluate(const EvalRequest& request, const Config& root, const std::atomic<bool>* stop);
+
+}  // namespace colonsim::app
+
+#endif  // COLONSIM_APP_EVALUATION_H_

@@ -1,0 +1,93 @@
+// Controllers drive the tip from what the camera gives: the frame and the
+// lumen detected in it; nothing privileged (no pose, no centreline).
+#ifndef COLONSIM_CONTROL_CONTROLLER_H_
+#define COLONSIM_CONTROL_CONTROLLER_H_
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "colonsim/common/config.h"
+#include "colonsim/common/image.h"
+#include "colonsim/env/colon_env.h"
+#include "colonsim/vision/lumen.h"
+
+namespace colonsim::control {
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  // a new episode (clears memory; reseeds any randomness)
+  virtual void Reset(uint64_t seed) = 0;
+  // the action for the current observation
+  virtual env::Action Act(const Image& frame, const vision::Lumen& lumen) = 0;
+  virtual std::string name() const = 0;
+};
+
+//---------------------------------- rule-based ---------------------------------
+
+struct RuleBasedConfig {
+  double beta_per_px = 1.0 / 16;  // eq. (1) gain: action units per px of error at 128 px (ours)
+  bool continuous = false;        // rotate by beta*error, or round it onto {-1,0,+1} (ours)
+};
+RuleBasedConfig RuleBasedConfigFromYaml(const Config& cfg);
+
+// the paper's baseline (Martin et al. 2020), eq. (1): dtheta = beta (P_L - P_c);
+// with no lumen in view it has no signal and holds still, as in the paper
+class RuleBasedController : public Controller {
+ public:
+  explicit RuleBasedController(const RuleBasedConfig& config) : config_(config) {}
+  void Reset(uint64_t) override {}
+  env::Action Act(const Image& frame, const vision::Lumen& lumen) override;
+  std::string name() const override { return "rule-based"; }
+
+ private:
+  RuleBasedConfig config_;
+};
+
+//------------------------------------ random -----------------------------------
+
+// uniform over the 27 discrete actions
+class RandomController : public Controller {
+ public:
+  void Reset(uint64_t seed) override { rng_.seed(seed); }
+  env::Action Act(const Image& frame, const vision::Lumen& lumen) override;
+  std::string name() const override { return "random"; }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+//------------------------------------ policy -----------------------------------
+
+// what the learner provides: a trained policy acting on frames alone
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  // clears the recurrent state for a new episode; seeds any sampling
+  virtual void Reset(uint64_t seed) = 0;
+  // the action for one frame; deterministic = the most likely action per branch
+  virtual env::Action Act(const Image& frame, bool deterministic) = 0;
+};
+
+// a Policy as a Controller: eval's policy:PATH
+class PolicyController : public Controller {
+ public:
+  PolicyController(std::unique_ptr<Policy> policy, std::string name, bool deterministic)
+      : policy_(std::move(policy)), name_(std::move(name)), deterministic_(deterministic) {}
+  void Reset(uint64_t seed) override { policy_->Reset(seed); }
+  env::Action Act(const Image& frame, const vision::Lumen&) override {
+    return policy_->Act(frame, deterministic_);
+  }
+  std::string name() const override { return name_; }
+
+ private:
+  std::unique_ptr<Policy> policy_;
+  std::string name_;
+  bool deterministic_;
+};
+
+}  // namespace colonsim::control
+
+#endif  // COLONSIM_CONTROL_CONTROLLER_H_

@@ -1,0 +1,38 @@
+// A trained actor-critic (nn::Net checkpoint) as a Policy: one frame in, one
+// discrete action per branch out, its LSTM memory carried across steps.
+#ifndef COLONSIM_CONTROL_NETWORK_POLICY_H_
+#define COLONSIM_CONTROL_NETWORK_POLICY_H_
+
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "colonsim/control/controller.h"
+#include "colonsim/nn/net.h"
+
+namespace colonsim::control {
+
+class NetworkPolicy : public Policy {
+ public:
+  // loads a checkpoint written by `colonsim train`; throws Error naming the
+  // file if it is missing, corrupt or not a policy
+  explicit NetworkPolicy(const std::string& checkpoint_path);
+  void Reset(uint64_t seed) override;
+  env::Action Act(const Image& frame, bool deterministic) override;
+  const nn::Net& net() const { return *net_; }
+
+ private:
+  std::unique_ptr<nn::Net> net_;
+  std::vector<float> h_, c_, logits_;
+  std::vector<int32_t> prev_;
+  float value_ = 0;
+  std::mt19937_64 rng_;
+};
+
+// eval's policy:PATH; `deterministic` takes each branch's most likely action
+std::unique_ptr<Controller> LoadPolicyController(const std::string& checkpoint_path, bool deterministic = false);
+
+}  // namespace colonsim::control
+
+#endif  // COLONSIM_CONTROL_NETWORK_POLICY_H_

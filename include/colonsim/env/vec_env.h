@@ -1,0 +1,82 @@
+// N ColonEnvs stepped together on T worker threads, each thread owning its
+// envs (and so their OSMesa contexts) for their whole life. Finished envs
+// reset themselves with their next episode seed, so a batch always holds N
+// live episodes; what ended is reported in the step's dones and ends.
+#ifndef COLONSIM_ENV_VEC_ENV_H_
+#define COLONSIM_ENV_VEC_ENV_H_
+
+#include <condition_variable>
+#include <cstdint>
+#include <exception>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "colonsim/env/colon_env.h"
+
+namespace colonsim::env {
+
+// the seed of episode `episode` of env `env` in a run seeded `run_seed`
+uint64_t EpisodeSeed(uint64_t run_seed, int env, int64_t episode);
+
+class VecEnv {
+ public:
+  // env i runs models[i % models.size()]
+  VecEnv(std::vector<std::shared_ptr<const geometry::ColonModel>> models, const EnvConfig& config,
+         int num_envs, int num_threads, uint64_t run_seed);
+  ~VecEnv();
+  VecEnv(const VecEnv&) = delete;
+  VecEnv& operator=(const VecEnv&) = delete;
+
+  // ---------------------------------- stepping -------------------------------
+  // starts episode 0 of every env
+  void Reset();
+  // one step of every env; an env that ends is reset (auto-reset) and its
+  // observation is the new episode's first; its final info is in last_info
+  void Step(const std::vector<Action>& actions);
+
+  // ---------------------------------- results --------------------------------
+  int num_envs() const { return static_cast<int>(envs_.size()); }
+  int frame_bytes() const { return frame_bytes_; }
+  // N frames, H x W x 3 each, contiguous
+  const std::vector<uint8_t>& observations() const { return observations_; }
+  const std::vector<double>& rewards() const { return rewards_; }
+  const std::vector<uint8_t>& dones() const { return dones_; }
+  const std::vector<EndReason>& ends() const { return ends_; }
+  // the current info of env i, and its info at the end of its last episode
+  const EnvInfo& info(int i) const { return envs_[i]->info(); }
+  const EnvInfo& last_info(int i) const { return last_info_[i]; }
+  int64_t episodes_started(int i) const { return episode_[i]; }
+
+ private:
+  // runs f(i) for every env on the env's own thread and waits
+  void RunOnWorkers(const std::function<void(int)>& f);
+  void WorkerLoop(int worker);
+  void CopyObservation(int i);
+
+  std::vector<std::unique_ptr<ColonEnv>> envs_;
+  std::vector<int> owner_;  // worker of each env
+  std::vector<uint8_t> observations_;
+  std::vector<double> rewards_;
+  std::vector<uint8_t> dones_;
+  std::vector<EndReason> ends_;
+  std::vector<EnvInfo> last_info_;
+  std::vector<int64_t> episode_;
+  uint64_t run_seed_;
+  int frame_bytes_ = 0;
+
+  std::vector<std::thread> workers_;
+  std::mutex mu_;
+  std::condition_variable work_cv_, done_cv_;
+  const std::function<void(int)>* task_ = nullptr;
+  uint64_t generation_ = 0;
+  int pending_ = 0;
+  bool stop_ = false;
+  std::exception_ptr error_;
+};
+
+}  // namespace colonsim::env
+
+#endif  // COLONSIM_ENV_VEC_ENV_H_

@@ -1,0 +1,59 @@
+// colonsim render --colon C1 --at 0.3 --size 1024 --out frame.png [--overlay]
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "colonsim/app/commands.h"
+#include "colonsim/app/video.h"
+#include "colonsim/common/error.h"
+#include "colonsim/geometry/io.h"
+#include "colonsim/render/renderer.h"
+#include "colonsim/render/view.h"
+#include "colonsim/vision/lumen.h"
+
+namespace colonsim::app {
+
+void AddRenderCommand(CLI::App& app) {
+  struct Args {
+    std::string colon = "C1", centerline, out = "frame.png", config;
+    double at = 0.3;
+    int size = 1024;
+    bool overlay = false;
+  };
+  auto a = std::make_shared<Args>();
+  auto* r = app.add_subcommand("render", "Draw the camera's view from a point along the centreline");
+  r->add_option("--colon", a->colon, "C0..C3 or a mesh path")->capture_default_str();
+  r->add_option("--centerline", a->centerline, "centreline CSV for a mesh path");
+  r->add_option("--at", a->at, "fraction of the centreline length, 0 = rectum, 1 = caecum")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  r->add_option("--size", a->size, "image size in px")->check(CLI::Range(16, 4096))->capture_default_str();
+  r->add_option("--out", a->out, "PNG file")->capture_default_str();
+  r->add_option("--config", a->config, "YAML config with camera and lumen sections");
+  r->add_flag("--overlay", a->overlay, "draw the detected lumen and LD over the view");
+  r->callback([a] {
+    const auto model = geometry::LoadNamedColon(a->colon, a->centerline);
+    const Config root = a->config.empty() ? Config() : Config::LoadFile(a->config);
+    const auto camera = render::CameraConfigFromYaml(root.Section("camera"));
+    const auto lumen_config = vision::LumenConfigFromYaml(root.Section("lumen"));
+    root.CheckAllUsed();
+    render::Renderer renderer(model.mesh, model.vertex_arc_mm, a->size, a->size, camera);
+    const double arc = a->at * model.centerline.length_mm();
+    const Image& img = renderer.Render(render::CenterlineView(model.centerline, arc), arc);
+    // the detector sees what the agent sees: the view at 128 px
+    render::Renderer small(model.mesh, model.vertex_arc_mm, 128, 128, camera);
+    vision::LumenDetector detector(lumen_config);
+    const vision::Lumen lumen = detector.Detect(small.Render(render::CenterlineView(model.centerline, arc), arc));
+    if (a->overlay) {
+      WriteOverlayPng(a->out, img, lumen, 128, model.name + " at " + std::to_string(a->at).substr(0, 4));
+    } else {
+      cv::Mat rgb(img.height, img.width, CV_8UC3, const_cast<uint8_t*>(img.rgb.data())), bgr;
+      cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+      if (!cv::imwrite(a->out, bgr)) throw Error("render --out " + a->out + ": cannot write it (is the folder writable?)");
+    }
+    std::printf("out: %s\nlumen_detected: %s\nld: %.3f\n", a->out.c_str(), lumen.detected ? "true" : "false",
+                lumen.ld);
+  });
+}
+
+}  // namespace colonsim::app

@@ -1,0 +1,213 @@
+#include "colonsim/app/evaluation.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "colonsim/app/plots.h"
+#include "colonsim/app/video.h"
+#include "colonsim/control/network_policy.h"
+#include "colonsim/common/error.h"
+#include "colonsim/env/vec_env.h"
+#include "colonsim/geometry/io.h"
+#include "colonsim/metrics/report.h"
+
+namespace colonsim::app {
+namespace fs = std::filesystem;
+
+std::unique_ptr<control::Controller> MakeController(const std::string& spec, const Config& root) {
+  const Config rb = root.Section("rule_based");
+  const auto rb_config = control::RuleBasedConfigFromYaml(rb);
+  if (spec == "rule-based") return std::make_unique<control::RuleBasedController>(rb_config);
+  if (spec == "random") return std::make_unique<control::RandomController>();
+  if (spec.rfind("policy:", 0) == 0) return control::LoadPolicyController(spec.substr(7), root.Section("policy").GetBool("deterministic", false));
+  throw Error("controller '" + spec + "': unknown (use rule-based, random or policy:PATH)");
+}
+
+namespace {
+
+metrics::EpisodeEnd ToMetricsEnd(env::EndReason r) {
+  switch (r) {
+    case env::EndReason::kCaecum: return metrics::EpisodeEnd::kCaecum;
+    case env::EndReason::kBackAtStart: return metrics::EpisodeEnd::kBackAtStart;
+    case env::EndReason::kFailure: return metrics::EpisodeEnd::kFailure;
+    case env::EndReason::kHorizon:
+    case env::EndReason::kNone: break;
+  }
+  return metrics::EpisodeEnd::kHorizon;
+}
+
+metrics::StepRecord Record(const env::EnvInfo& info, const env::Action& a, double reward) {
+  metrics::StepRecord s;
+  s.time_s = info.time_s;
+  s.tip_mm = info.tip.position_mm;
+  s.tip_orientation = info.tip.orientation;
+  s.detected = info.lumen.detected;
+  s.ld = info.lumen.ld;
+  s.action[0] = static_cast<int>(std::lround(a.pitch));
+  s.action[1] = static_cast<int>(std::lround(a.yaw));
+  s.action[2] = static_cast<int>(std::lround(a.roll));
+  s.reward = reward;
+  s.max_wall_displacement_mm = info.wall.max_displacement_mm;
+  s.perforations = info.wall.perforations;
+  s.progress = info.progress;
+  s.insertion_mm_s = info.insertion_mm_s;
+  return s;
+}
+
+std::string Eta(double seconds) {
+  char buf[32];
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(seconds) / 60, static_cast<int>(seconds) % 60);
+  return buf;
+}
+
+}  // namespace
+
+metrics::Episode RunEpisode(env::ColonEnv& env, control::Controller& controller, int index, uint64_t seed,
+                            const std::atomic<bool>* stop,
+                            const std::function<void(const env::ColonEnv&)>& on_step) {
+  const auto t0 = std::chrono::steady_clock::now();
+  metrics::Episode ep;
+  ep.index = index;
+  ep.seed = seed;
+  ep.centerline_mm = env.model().centerline.length_mm();
+  ep.dt_s = env.config().dt_s();
+  ep.steps.reserve(std::min(env.config().horizon_steps, 20000));
+  env.Reset(seed);
+  controller.Reset(seed);
+  for (;;) {
+    if (stop && stop->load()) {
+      ep.end = metrics::EpisodeEnd::kInterrupted;
+      break;
+    }
+    const env::Action a = controller.Act(env.observation(), env.info().lumen);
+    const env::StepResult r = env.Step(a);
+    ep.steps.push_back(Record(env.info(), a, r.reward));
+    if (on_step) on_step(env);
+    if (r.done) {
+      ep.end = ToMetricsEnd(r.end);
+      break;
+    }
+  }
+  ep.wall_clock_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return ep;
+}
+
+EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomic<bool>* stop) {
+  if (req.episodes < 1) throw Error("--episodes " + std::to_string(req.episodes) + ": must be at least 1");
+  const auto model = std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon(req.colon, req.centerline));
+  const env::EnvConfig env_config = env::EnvConfigFromYaml(root);
+  // fail on a bad controller before any episode runs
+  MakeController(req.controller, root);
+  root.CheckAllUsed();
+  std::error_code ec;
+  fs::create_directories(req.out_dir, ec);
+  if (ec || access(req.out_dir.c_str(), W_OK) != 0)
+    throw Error("--out " + req.out_dir + ": cannot create or write the folder (" + ec.message() +
+                "); choose a writable place");
+
+  metrics::RunInfo run;
+  run.controller = req.controller;
+  run.colon = model->name;
+  run.config = root.Dump();
+
+  EvalResult result;
+  std::vector<metrics::EpisodeMetrics> done(req.episodes);
+  std::vector<bool> finished(req.episodes, false);
+  std::vector<std::vector<Eigen::Vector3d>> paths(req.episodes);
+  std::mutex mu;
+  std::atomic<int> next{0};
+  std::atomic<int64_t> steps_done{0};
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool tty = isatty(STDERR_FILENO);
+
+  auto write_files = [&] {
+    std::vector<metrics::EpisodeMetrics> kept;
+    for (int k = 0; k < req.episodes; ++k)
+      if (finished[k]) kept.push_back(done[k]);
+    metrics::WriteEpisodesCsv((fs::path(req.out_dir) / "episodes.csv").string(), kept);
+    result.summary = metrics::Summarize(kept);
+    metrics::WriteSummaryJson((fs::path(req.out_dir) / "summary.json").string(), result.summary, run);
+    result.episodes = kept;
+  };
+
+  auto worker = [&] {
+    env::ColonEnv env(model, env_config);
+    auto controller = MakeController(req.controller, root);
+    for (int k = next++; k < req.episodes; k = next++) {
+      if (stop && stop->load()) return;
+      std::unique_ptr<VideoWriter> video;
+      if (req.video && k == 0)
+        video = std::make_unique<VideoWriter>((fs::path(req.out_dir) / "episode_0").string(), req.video_size,
+                                              env_config.control_hz);
+      auto on_step = [&](const env::ColonEnv& e) {
+        ++steps_done;
+        if (!video) return;
+        char caption[96];
+        std::snprintf(caption, sizeof caption, "%s  t %.1f s  progress %.0f%%", req.controller.c_str(),
+                      e.info().time_s, 100 * e.info().progress);
+        video->Write(const_cast<env::ColonEnv&>(e).RenderView(req.video_size), e.info().lumen,
+                     env_config.image_size, caption);
+      };
+      const uint64_t seed = env::EpisodeSeed(req.seed, 0, k);
+      metrics::Episode ep = RunEpisode(env, *controller, k, seed, stop, on_step);
+      if (ep.end == metrics::EpisodeEnd::kInterrupted) return;
+      metrics::WriteTrajectoryCsv(metrics::TrajectoryPath(req.out_dir, k), ep.steps);
+      std::lock_guard<std::mutex> lock(mu);
+      done[k] = metrics::ComputeMetrics(ep);
+      finished[k] = true;
+      for (const auto& s : ep.steps) paths[k].push_back(s.tip_mm);
+      write_files();
+    }
+  };
+
+  const int threads = std::max(1, std::min(req.threads, req.episodes));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  // a status line while the workers run: every 0.5 s on a terminal, every
+  // 10 s in a log
+  const double interval_s = tty ? 0.5 : 10.0;
+  double last_print = -1e9;
+  for (bool last = false; !last;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::lock_guard<std::mutex> lock(mu);
+    int n = 0, ok = 0;
+    int64_t finished_steps = 0;
+    for (int k = 0; k < req.episodes; ++k)
+      if (finished[k]) ++n, ok += done[k].success > 0, finished_steps += static_cast<int64_t>(done[k].steps);
+    last = n == req.episodes || (stop && stop->load());
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!last && el - last_print < interval_s) continue;
+    last_print = el;
+    const double rate = steps_done / std::max(el, 1e-9);
+    // remaining work: the finished episodes' mean length, or the horizon
+    const double per_episode = n ? double(finished_steps) / n : env_config.horizon_steps;
+    const double eta = (req.episodes - n) * per_episode / std::max(rate, 1e-9);
+    std::fprintf(stderr, "%s[eval %s on %s] episodes %d/%d  success %d  steps %lld  %.0f steps/s  ETA %s%s",
+                 tty ? "\r" : "", req.controller.c_str(), model->name.c_str(), n, req.episodes, ok,
+                 static_cast<long long>(steps_done.load()), rate, Eta(eta).c_str(), tty ? "   " : "\n");
+  }
+  for (auto& t : pool) t.join();
+  if (tty) std::fprintf(stderr, "\n");
+  write_files();
+  result.interrupted = stop && stop->load();
+
+  std::vector<std::vector<Eigen::Vector3d>> kept_paths;
+  std::vector<std::string> labels;
+  for (int k = 0; k < req.episodes && kept_paths.size() < 8; ++k)
+    if (finished[k]) {
+      kept_paths.push_back(paths[k]);
+      labels.push_back("episode " + std::to_string(k) + " (" + metrics::EndName(done[k].end) + ")");
+    }
+  PlotTrajectories((fs::path(req.out_dir) / "trajectory.png").string(), *model, kept_paths, labels,
+                   req.controller + " on " + model->name);
+  return result;
+}
+
+}  // namespace colonsim::app

@@ -1,0 +1,137 @@
+#include "colonsim/app/plots.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "colonsim/common/error.h"
+
+namespace colonsim::app {
+namespace {
+
+const cv::Scalar kColours[] = {{40, 90, 220}, {200, 120, 30}, {60, 170, 60}, {160, 60, 160},
+                               {30, 170, 200}, {120, 120, 120}, {20, 20, 160}, {150, 150, 20}};
+
+void Save(const std::string& path, const cv::Mat& img) {
+  if (!cv::imwrite(path, img)) throw Error("plot " + path + ": cannot write it (is the folder writable?)");
+}
+
+void Text(cv::Mat& img, const std::string& s, cv::Point at, double scale = 0.5,
+          cv::Scalar colour = cv::Scalar(30, 30, 30)) {
+  cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
+}
+
+// a "nice" tick step near range / 6
+double TickStep(double range) {
+  const double raw = range / 6;
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * p >= raw) return m * p;
+  return 10 * p;
+}
+
+}  // namespace
+
+void PlotTrajectories(const std::string& png_path, const geometry::ColonModel& model,
+                      const std::vector<std::vector<Eigen::Vector3d>>& paths,
+                      const std::vector<std::string>& labels, const std::string& title) {
+  const auto& cl = model.centerline.points_mm();
+  // principal axes of the centreline: plot the two widest
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : cl) mean += p;
+  mean /= std::max<size_t>(1, cl.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : cl) cov += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d ax = eig.eigenvectors().col(2), ay = eig.eigenvectors().col(1);
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  auto project = [&](const Eigen::Vector3d& p) { return Eigen::Vector2d((p - mean).dot(ax), (p - mean).dot(ay)); };
+  for (const auto& p : cl) {
+    lo = lo.cwiseMin(project(p));
+    hi = hi.cwiseMax(project(p));
+  }
+  const int w = 900, h = 900, margin = 60;
+  const double scale = (w - 2 * margin) / std::max(hi.x() - lo.x(), hi.y() - lo.y());
+  auto px = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector2d q = project(p);
+    return cv::Point(static_cast<int>(margin + (q.x() - lo.x()) * scale),
+                     static_cast<int>(h - margin - (q.y() - lo.y()) * scale));
+  };
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  // the lumen as a band of the local rest radius, then the centreline
+  for (size_t i = 0; i + 1 < cl.size(); i += 2) {
+    const int r = std::max(1, static_cast<int>(model.RestRadiusAt(model.centerline.arc_mm(i)) * scale));
+    cv::circle(img, px(cl[i]), r, cv::Scalar(225, 225, 240), cv::FILLED, cv::LINE_AA);
+  }
+  for (size_t i = 0; i + 1 < cl.size(); ++i) cv::line(img, px(cl[i]), px(cl[i + 1]), cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
+  for (const auto& l : model.landmarks) {
+    const cv::Point p = px(model.centerline.PointAt(l.arc_mm));
+    cv::circle(img, p, 3, cv::Scalar(90, 90, 90), cv::FILLED);
+    Text(img, l.name, p + cv::Point(5, -5), 0.4, cv::Scalar(90, 90, 90));
+  }
+  for (size_t k = 0; k < paths.size(); ++k) {
+    const cv::Scalar c = kColours[k % std::size(kColours)];
+    for (size_t i = 0; i + 1 < paths[k].size(); ++i) cv::line(img, px(paths[k][i]), px(paths[k][i + 1]), c, 2, cv::LINE_AA);
+    if (k < labels.size()) Text(img, labels[k], cv::Point(w - 260, 30 + 20 * static_cast<int>(k)), 0.5, c);
+  }
+  // a 10 cm scale bar
+  cv::line(img, cv::Point(margin, h - 25), cv::Point(margin + static_cast<int>(100 * scale), h - 25), cv::Scalar(0, 0, 0), 2);
+  Text(img, "10 cm", cv::Point(margin, h - 32));
+  Text(img, title, cv::Point(margin, 30), 0.6);
+  Save(png_path, img);
+}
+
+void PlotLines(const std::string& png_path, const std::vector<Series>& series, const std::string& title,
+               const std::string& x_label, const std::string& y_label) {
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (const auto& s : series)
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      x0 = std::min(x0, s.x[i]);
+      x1 = std::max(x1, s.x[i]);
+      y0 = std::min(y0, s.y[i]);
+      y1 = std::max(y1, s.y[i]);
+    }
+  if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  if (x1 - x0 < 1e-12) x1 = x0 + 1;
+  if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
+  const int w = 900, h = 540, l = 80, r = 30, t = 50, b = 60;
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  auto px = [&](double x, double y) {
+    return cv::Point(static_cast<int>(l + (x - x0) / (x1 - x0) * (w - l - r)),
+                     static_cast<int>(h - b - (y - y0) / (y1 - y0) * (h - t - b)));
+  };
+  cv::rectangle(img, px(x0, y1), px(x1, y0), cv::Scalar(0, 0, 0), 1);
+  char buf[64];
+  for (int axis = 0; axis < 2; ++axis) {
+    const double a = axis ? y0 : x0, z = axis ? y1 : x1, step = TickStep(z - a);
+    for (double v = std::ceil(a / step) * step; v <= z + 1e-9; v += step) {
+      std::snprintf(buf, sizeof buf, "%g", std::abs(v) < 1e-12 ? 0.0 : v);
+      if (axis) {
+        cv::line(img, px(x0, v), px(x1, v), cv::Scalar(230, 230, 230), 1);
+        Text(img, buf, px(x0, v) + cv::Point(-70, 5), 0.45);
+      } else {
+        cv::line(img, px(v, y0), px(v, y1), cv::Scalar(230, 230, 230), 1);
+        Text(img, buf, px(v, y0) + cv::Point(-20, 20), 0.45);
+      }
+    }
+  }
+  for (size_t k = 0; k < series.size(); ++k) {
+    const cv::Scalar c = kColours[k % std::size(kColours)];
+    const auto& s = series[k];
+    for (size_t i = 0; i + 1 < s.x.size() && i + 1 < s.y.size(); ++i) {
+      if (!std::isfinite(s.y[i]) || !std::isfinite(s.y[i + 1])) continue;
+      cv::line(img, px(s.x[i], s.y[i]), px(s.x[i + 1], s.y[i + 1]), c, 2, cv::LINE_AA);
+    }
+    Text(img, s.name, cv::Point(l + 10, t + 20 + 20 * static_cast<int>(k)), 0.5, c);
+  }
+  Text(img, title, cv::Point(l, 30), 0.6);
+  Text(img, x_label, cv::Point(w / 2 - 40, h - 15));
+  Text(img, y_label, cv::Point(5, t - 10));
+  Save(png_path, img);
+}
+
+}  // namespace colonsim::app

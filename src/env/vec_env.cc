@@ -1,0 +1,129 @@
+#include "colonsim/env/vec_env.h"
+
+#include <cstring>
+
+#include "colonsim/common/error.h"
+
+namespace colonsim::env {
+
+uint64_t EpisodeSeed(uint64_t run_seed, int env, int64_t episode) {
+  // splitmix64 of the three: nearby inputs give unrelated seeds
+  uint64_t z = run_seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(env) * 0xBF58476D1CE4E5B9ull +
+               static_cast<uint64_t>(episode) * 0x94D049BB133111EBull + 0x2545F4914F6CDD1Dull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+VecEnv::VecEnv(std::vector<std::shared_ptr<const geometry::ColonModel>> models, const EnvConfig& config,
+               int num_envs, int num_threads, uint64_t run_seed)
+    : run_seed_(run_seed) {
+  if (num_envs < 1 || num_threads < 1 || models.empty())
+    throw Error("vectorised env: need at least one env, one thread and one colon");
+  num_threads = std::min(num_threads, num_envs);
+  envs_.resize(num_envs);
+  owner_.resize(num_envs);
+  for (int i = 0; i < num_envs; ++i) owner_[i] = i % num_threads;
+  frame_bytes_ = config.image_size * config.image_size * 3;
+  observations_.assign(static_cast<size_t>(frame_bytes_) * num_envs, 0);
+  rewards_.assign(num_envs, 0.0);
+  dones_.assign(num_envs, 0);
+  ends_.assign(num_envs, EndReason::kNone);
+  last_info_.resize(num_envs);
+  episode_.assign(num_envs, 0);
+  for (int w = 0; w < num_threads; ++w) workers_.emplace_back([this, w] { WorkerLoop(w); });
+  // each env is built on its own worker: its GL context lives on that thread
+  const std::function<void(int)> build = [&](int i) {
+    envs_[i] = std::make_unique<ColonEnv>(models[i % models.size()], config);
+  };
+  RunOnWorkers(build);
+}
+
+VecEnv::~VecEnv() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_ = true;
+  }
+  work_cv_.notify_all();
+  // the envs must die on their own threads too
+  for (auto& t : workers_) t.join();
+}
+
+void VecEnv::WorkerLoop(int worker) {
+  uint64_t seen = 0;
+  for (;;) {
+    const std::function<void(int)>* task;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      work_cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) break;
+      seen = generation_;
+      task = task_;
+    }
+    std::exception_ptr error;
+    try {
+      for (size_t i = 0; i < envs_.size(); ++i)
+        if (owner_[i] == worker) (*task)(static_cast<int>(i));
+    } catch (...) {
+      error = std::current_exception();
+    }
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (error && !error_) error_ = error;
+      if (--pending_ == 0) done_cv_.notify_one();
+    }
+  }
+  for (size_t i = 0; i < envs_.size(); ++i)
+    if (owner_[i] == worker) envs_[i].reset();
+}
+
+void VecEnv::RunOnWorkers(const std::function<void(int)>& f) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    task_ = &f;
+    pending_ = static_cast<int>(workers_.size());
+    ++generation_;
+  }
+  work_cv_.notify_all();
+  std::unique_lock<std::mutex> lock(mu_);
+  done_cv_.wait(lock, [&] { return pending_ == 0; });
+  if (error_) {
+    auto e = error_;
+    error_ = nullptr;
+    std::rethrow_exception(e);
+  }
+}
+
+void VecEnv::CopyObservation(int i) {
+  std::memcpy(&observations_[static_cast<size_t>(i) * frame_bytes_], envs_[i]->observation().rgb.data(),
+              frame_bytes_);
+}
+
+void VecEnv::Reset() {
+  const std::function<void(int)> reset = [&](int i) {
+    episode_[i] = 0;
+    envs_[i]->Reset(EpisodeSeed(run_seed_, i, 0));
+    CopyObservation(i);
+  };
+  RunOnWorkers(reset);
+}
+
+void VecEnv::Step(const std::vector<Action>& actions) {
+  if (static_cast<int>(actions.size()) != num_envs())
+    throw Error("vectorised env: got " + std::to_string(actions.size()) + " actions for " +
+                std::to_string(num_envs()) + " envs");
+  const std::function<void(int)> step = [&](int i) {
+    const StepResult r = envs_[i]->Step(actions[i]);
+    rewards_[i] = r.reward;
+    dones_[i] = r.done;
+    ends_[i] = r.end;
+    if (r.done) {
+      last_info_[i] = envs_[i]->info();
+      envs_[i]->Reset(EpisodeSeed(run_seed_, i, ++episode_[i]));
+    }
+    CopyObservation(i);
+  };
+  RunOnWorkers(step);
+}
+
+}  // namespace colonsim::env

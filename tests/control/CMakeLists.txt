@@ -1,0 +1,1 @@
+colonsim_add_test(control_test SOURCES controller_test.cc DEPS colonsim_control)

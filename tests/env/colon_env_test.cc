@@ -1,0 +1,110 @@
+#include "colonsim/env/colon_env.h"
+
+#include <gtest/gtest.h>
+
+#include "colonsim/geometry/generator.h"
+#include "colonsim/render/view.h"
+
+namespace colonsim::env {
+namespace {
+
+std::shared_ptr<const geometry::ColonModel> C0() {
+  static auto m = std::make_shared<const geometry::ColonModel>(
+      geometry::GenerateColon(geometry::NamedColonParams(0), "C0"));
+  return m;
+}
+
+vision::Lumen Seen(double ld) {
+  vision::Lumen l;
+  l.detected = true;
+  l.ld = ld;
+  return l;
+}
+
+TEST(ColonEnvTest, RewardFollowsTheEquationCaseByCase) {
+  EnvConfig c;
+  ColonEnv env(C0(), c);
+  // C (1 - |P_L - P_c| / D_max), D_max = 64 px at 128: ld is distance / 64
+  EXPECT_DOUBLE_EQ(env.CentringReward(Seen(0.0)), 1.0);
+  EXPECT_DOUBLE_EQ(env.CentringReward(Seen(0.25)), 0.75);
+  EXPECT_DOUBLE_EQ(env.CentringReward(Seen(1.0)), 0.0);
+  EXPECT_DOUBLE_EQ(env.CentringReward(vision::Lumen{}), -1.0);
+  // the authors' variant: C = 3, -3 when lost
+  c.reward.centring_scale = 3;
+  c.reward.lost_reward = -3;
+  ColonEnv authors(C0(), c);
+  EXPECT_DOUBLE_EQ(authors.CentringReward(Seen(0.5)), 1.5);
+  EXPECT_DOUBLE_EQ(authors.CentringReward(vision::Lumen{}), -3.0);
+}
+
+TEST(ColonEnvTest, TipAtTheCaecumEndsWithTheBonus) {
+  ColonEnv env(C0(), EnvConfig{});
+  env.Reset(1);
+  const auto& cl = C0()->centerline;
+  env.PlaceTip(render::CenterlineView(cl, cl.length_mm() - 10));
+  const StepResult r = env.Step(Action{});
+  EXPECT_TRUE(r.done);
+  EXPECT_EQ(r.end, EndReason::kCaecum);
+  EXPECT_GE(r.reward, 10.0 - 1.0);  // +10 plus the step's centring reward in [-1, 1]
+  EXPECT_LE(r.reward, 10.0 + 1.0);
+  EXPECT_TRUE(env.IsDone());
+}
+
+TEST(ColonEnvTest, BackAtTheStartAfterMovingEndsWithThePenalty) {
+  ColonEnv env(C0(), EnvConfig{});
+  env.Reset(2);
+  const auto& cl = C0()->centerline;
+  // no penalty at the start itself: the tip has not moved yet
+  EXPECT_FALSE(env.Step(Action{}).done);
+  env.PlaceTip(render::CenterlineView(cl, 150));
+  EXPECT_FALSE(env.Step(Action{}).done);
+  env.PlaceTip(render::CenterlineView(cl, 20));
+  const StepResult r = env.Step(Action{});
+  EXPECT_TRUE(r.done);
+  EXPECT_EQ(r.end, EndReason::kBackAtStart);
+  EXPECT_LE(r.reward, -10.0 + 1.0);
+}
+
+TEST(ColonEnvTest, InsertsOnlyWhileTheLumenIsSeen) {
+  ColonEnv env(C0(), EnvConfig{});
+  env.Reset(3);
+  ASSERT_TRUE(env.info().lumen.detected) << "the start looks down the rectum";
+  env.Step(Action{});
+  EXPECT_DOUBLE_EQ(env.info().insertion_mm_s, 10.0);
+  // turn hard into the wall until the lumen is lost; then insertion stops
+  for (int k = 0; k < 200 && env.info().lumen.detected; ++k) env.Step(Action{1, 0, 0});
+  ASSERT_FALSE(env.info().lumen.detected);
+  env.Step(Action{1, 0, 0});
+  EXPECT_DOUBLE_EQ(env.info().insertion_mm_s, 0.0);
+}
+
+TEST(ColonEnvTest, SameSeedSameEpisodeBitwise) {
+  ColonEnv a(C0(), EnvConfig{}), b(C0(), EnvConfig{});
+  a.Reset(42);
+  b.Reset(42);
+  for (int k = 0; k < 60; ++k) {
+    const Action act{double(k % 3 - 1), double((k / 3) % 3 - 1), 0};
+    const StepResult ra = a.Step(act), rb = b.Step(act);
+    ASSERT_EQ(ra.reward, rb.reward) << "step " << k;
+    ASSERT_EQ(a.info().tip.position_mm, b.info().tip.position_mm);
+    ASSERT_EQ(a.observation().rgb, b.observation().rgb);
+  }
+  // and another seed starts elsewhere
+  ColonEnv c(C0(), EnvConfig{});
+  c.Reset(43);
+  EXPECT_NE(c.info().tip.position_mm, a.info().tip.position_mm);
+}
+
+TEST(ColonEnvTest, HorizonEndsTheEpisode) {
+  EnvConfig c;
+  c.horizon_steps = 5;
+  ColonEnv env(C0(), c);
+  env.Reset(4);
+  StepResult r;
+  for (int k = 0; k < 5; ++k) r = env.Step(Action{});
+  EXPECT_TRUE(r.done);
+  EXPECT_EQ(r.end, EndReason::kHorizon);
+}
+
+}  // namespace
+}  // namespace colonsim::env
