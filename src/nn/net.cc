@@ -1,7 +1,5 @@
 #include "colonsim/nn/net.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -11,6 +9,7 @@
 #include "colonsim/common/error.h"
 #include "colonsim/nn/kernels.h"
 #include "colonsim/nn/layers.h"
+#include "colonsim/nn/thread_pool.h"
 
 namespace colonsim::nn {
 
@@ -39,10 +38,10 @@ inline std::pair<int, int> SplitCols(int n, int t, int nt) {
   return {std::min(n, u0 * 16), std::min(n, u1 * 16)};
 }
 
-// float nets on AVX-512 run conv1 with the direct kernels (nn/kernels.h)
+// float nets on AVX-512 run the convs with the direct kernels (nn/kernels.h)
 template <typename T>
-bool DirectConv1() {
-  return std::is_same_v<T, float> && HaveConv1Kernels();
+bool DirectConv() {
+  return std::is_same_v<T, float> && HaveDirectConvKernels();
 }
 
 }  // namespace
@@ -148,6 +147,7 @@ void NetT<T>::set_num_threads(int n) {
   if (n < 1 || n > 8)
     throw Error("nn: num_threads " + std::to_string(n) + " is outside [1, 8] (use 1 or 2 here)");
   num_threads_ = n;
+  pool_ = std::make_unique<ThreadPool>(n);
 }
 
 template <typename T>
@@ -249,47 +249,77 @@ void NetT<T>::Encode(Workspace& ws, int N) {
   const int nb1 = (s.p1 + r1 - 1) / r1, nb2 = (s.p2 + r2 - 1) / r2;
   const size_t A0 = size_t(s.s0) * s.s0 * kInChannels, A1 = size_t(s.p1) * s.p1 * kConv1Out;
   const int H4 = 4 * s.lstm;
-#pragma omp parallel num_threads(num_threads_)
-  {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    T* col = ws.th[t].col.data();
-    auto [lo1, hi1] = Split(N * nb1, t, nt);
-    for (int task = lo1; task < hi1; ++task) {
-      const int n = task / nb1, y0 = (task % nb1) * r1, y1 = std::min(s.p1, y0 + r1);
-      const size_t o = n * A1 + size_t(y0) * s.p1 * kConv1Out;
-      if constexpr (std::is_same_v<T, float>) {
-        if (DirectConv1<T>()) {
-          float* img = ws.th[t].img.data();
-          PixelsToFloat(ws.obs + n * A0, s.s0, y0 * kConv1Stride,
-                        (y1 - 1) * kConv1Stride + kConv1K, img);
-          Conv1ForwardDirect(img, s.s0, s.p1, P(kC1W), P(kC1B), y0, y1, &ws.a1[o]);
-          BiasActForward<T>(act, (y1 - y0) * s.p1, kConv1Out, nullptr, &ws.a1[o],
-                            sw ? &ws.z1[o] : nullptr);
-          continue;
-        }
+  // output rows y0..y1 of sample n, on thread t
+  auto conv1 = [&](int t, int n, int y0, int y1) {
+    const size_t o = n * A1 + size_t(y0) * s.p1 * kConv1Out;
+    if constexpr (std::is_same_v<T, float>) {
+      if (DirectConv<T>()) {
+        float* img = ws.th[t].img.data();
+        PixelsToFloat(ws.obs + n * A0, s.s0, y0 * kConv1Stride, (y1 - 1) * kConv1Stride + kConv1K,
+                      img);
+        Conv1ForwardDirect(img, s.s0, s.p1, P(kC1W), P(kC1B), y0, y1, &ws.a1[o]);
+        BiasActForward<T>(act, (y1 - y0) * s.p1, kConv1Out, nullptr, &ws.a1[o],
+                          sw ? &ws.z1[o] : nullptr);
+        return;
       }
-      Im2Col<uint8_t, T>(g1, ws.obs + n * A0, T(1) / T(255), y0, y1, col);
-      ConvForward<T>(act, (y1 - y0) * s.p1, s.k1, kConv1Out, col, P(kC1W), P(kC1B),
-                     &ws.a1[o], sw ? &ws.z1[o] : nullptr);
     }
-#pragma omp barrier
-    auto [lo2, hi2] = Split(N * nb2, t, nt);
-    for (int task = lo2; task < hi2; ++task) {
-      const int n = task / nb2, y0 = (task % nb2) * r2, y1 = std::min(s.p2, y0 + r2);
-      const size_t o = size_t(n) * s.flat + size_t(y0) * s.p2 * kConv2Out;
-      Im2Col<T, T>(g2, &ws.a1[n * A1], T(1), y0, y1, col);
-      ConvForward<T>(act, (y1 - y0) * s.p2, s.k2, kConv2Out, col, P(kC2W), P(kC2B),
-                     &ws.a2[o], sw ? &ws.z2[o] : nullptr);
+    T* col = ws.th[t].col.data();
+    Im2Col<uint8_t, T>(g1, ws.obs + n * A0, T(1) / T(255), y0, y1, col);
+    ConvForward<T>(act, (y1 - y0) * s.p1, s.k1, kConv1Out, col, P(kC1W), P(kC1B), &ws.a1[o],
+                   sw ? &ws.z1[o] : nullptr);
+  };
+  auto conv2 = [&](int t, int n, int y0, int y1) {
+    const size_t o = size_t(n) * s.flat + size_t(y0) * s.p2 * kConv2Out;
+    if constexpr (std::is_same_v<T, float>) {
+      if (DirectConv<T>()) {
+        Conv2ForwardDirect(&ws.a1[n * A1], s.p1, s.p2, P(kC2W), P(kC2B), y0, y1, &ws.a2[o]);
+        BiasActForward<T>(act, (y1 - y0) * s.p2, kConv2Out, nullptr, &ws.a2[o],
+                          sw ? &ws.z2[o] : nullptr);
+        return;
+      }
     }
-#pragma omp barrier
+    T* col = ws.th[t].col.data();
+    Im2Col<T, T>(g2, &ws.a1[n * A1], T(1), y0, y1, col);
+    ConvForward<T>(act, (y1 - y0) * s.p2, s.k2, kConv2Out, col, P(kC2W), P(kC2B), &ws.a2[o],
+                   sw ? &ws.z2[o] : nullptr);
+  };
+  // few syncs: a busy machine can deschedule a thread for a whole time slice
+  const bool split_gates = N >= 8;
+  const int nt = pool_->size();
+  pool_->Run([&](int t) {
+    if (N >= nt) {  // whole samples per thread: conv2 reads only this thread's conv1
+      auto [n0, n1] = Split(N, t, nt);
+      for (int n = n0; n < n1; ++n) {
+        for (int y0 = 0; y0 < s.p1; y0 += r1) conv1(t, n, y0, std::min(s.p1, y0 + r1));
+        for (int y0 = 0; y0 < s.p2; y0 += r2) conv2(t, n, y0, std::min(s.p2, y0 + r2));
+      }
+    } else {  // fewer samples than threads: split rows, sync between the layers
+      auto [lo1, hi1] = Split(N * nb1, t, nt);
+      for (int task = lo1; task < hi1; ++task) {
+        const int n = task / nb1, y0 = (task % nb1) * r1;
+        conv1(t, n, y0, std::min(s.p1, y0 + r1));
+      }
+      pool_->Barrier();
+      auto [lo2, hi2] = Split(N * nb2, t, nt);
+      for (int task = lo2; task < hi2; ++task) {
+        const int n = task / nb2, y0 = (task % nb2) * r2;
+        conv2(t, n, y0, std::min(s.p2, y0 + r2));
+      }
+    }
+    pool_->Barrier();
     auto [c0, c1] = SplitCols(s.hidden, t, nt);
     LinearForward<T>(act, N, s.flat, s.hidden, c0, c1, ws.a2.data(), P(kFcW), P(kFcB),
                      ws.a3.data(), sw ? ws.z3.data() : nullptr);
-#pragma omp barrier
-    auto [g0, g1c] = SplitCols(H4, t, nt);
-    LinearForward<T>(Activation::kIdentity, N, s.hidden, H4, g0, g1c, ws.a3.data(), P(kLW),
+    if (split_gates) {
+      pool_->Barrier();
+      auto [g0, g1c] = SplitCols(H4, t, nt);
+      LinearForward<T>(Activation::kIdentity, N, s.hidden, H4, g0, g1c, ws.a3.data(), P(kLW),
+                       P(kLB), ws.gates.data(), nullptr);
+    }
+  });
+  if (!split_gates)
+    LinearForward<T>(Activation::kIdentity, N, s.hidden, H4, 0, H4, ws.a3.data(), P(kLW),
                      P(kLB), ws.gates.data(), nullptr);
-  }
 }
 
 // the LSTM through time: every sequence advances one step per iteration
@@ -427,12 +457,8 @@ void NetT<T>::BackwardEncoder(Workspace& ws) {
   ActBackward<T>(act, N * s.hidden, ws.a3.data(), sw ? ws.z3.data() : nullptr, ws.da3.data());
   Eigen::Map<Eigen::Matrix<T, 1, Eigen::Dynamic>>(G(kFcB), s.hidden) +=
       CMapR<T>(ws.da3.data(), N, s.hidden).colwise().sum();
-  int used = 1;
-#pragma omp parallel num_threads(num_threads_)
-  {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#pragma omp single
-    used = nt;
+  const int nt = pool_->size();
+  pool_->Run([&](int t) {
     auto [k0, k1] = SplitCols(s.flat, t, nt);
     LinearBackward<T>(N, s.flat, s.hidden, k0, k1, ws.a2.data(), P(kFcW), ws.da3.data(),
                       G(kFcW), ws.da2.data());
@@ -443,7 +469,7 @@ void NetT<T>::BackwardEncoder(Workspace& ws) {
       std::fill_n(dw1, s.k1 * kConv1Out, T(0)), std::fill_n(db1, kConv1Out, T(0));
       std::fill_n(dw2, s.k2 * kConv2Out, T(0)), std::fill_n(db2, kConv2Out, T(0));
     }
-#pragma omp barrier
+    pool_->Barrier();
     auto [n0, n1] = Split(N, t, nt);
     for (int n = n0; n < n1; ++n) {
       if (!ws.mask[n]) continue;  // padding: no gradient reaches the encoder
@@ -452,16 +478,26 @@ void NetT<T>::BackwardEncoder(Workspace& ws) {
                      sw ? &ws.z2[size_t(n) * s.flat] : nullptr, dz2);
       T* da1 = th.da1.data();
       std::fill_n(da1, A1, T(0));
+      const bool direct = DirectConv<T>();
+      if constexpr (std::is_same_v<T, float>) {
+        if (direct) Conv2BackwardWeightsDirect(&ws.a1[n * A1], s.p1, s.p2, dz2, dw2, db2);
+      }
       for (int y0 = 0; y0 < s.p2; y0 += r2) {
-        const int y1 = std::min(s.p2, y0 + r2);
-        Im2Col<T, T>(g2, &ws.a1[n * A1], T(1), y0, y1, th.col.data());
-        ConvBackward<T>((y1 - y0) * s.p2, s.k2, kConv2Out, th.col.data(), P(kC2W),
-                        dz2 + size_t(y0) * s.p2 * kConv2Out, dw2, db2, th.dcol.data());
+        const int y1 = std::min(s.p2, y0 + r2), rows = (y1 - y0) * s.p2;
+        const T* dz = dz2 + size_t(y0) * s.p2 * kConv2Out;
+        if (direct) {  // only the input gradient is left: dcol = dz w^T
+          MapR<T>(th.dcol.data(), rows, s.k2).noalias() =
+              CMapR<T>(dz, rows, kConv2Out) * CMapR<T>(P(kC2W), s.k2, kConv2Out).transpose();
+        } else {
+          Im2Col<T, T>(g2, &ws.a1[n * A1], T(1), y0, y1, th.col.data());
+          ConvBackward<T>(rows, s.k2, kConv2Out, th.col.data(), P(kC2W), dz, dw2, db2,
+                          th.dcol.data());
+        }
         Col2ImAdd<T>(g2, th.dcol.data(), y0, y1, da1);
       }
       ActBackward<T>(act, A1, &ws.a1[n * A1], sw ? &ws.z1[n * A1] : nullptr, da1);
       if constexpr (std::is_same_v<T, float>) {
-        if (DirectConv1<T>()) {  // conv1: weights only, the image needs no gradient
+        if (DirectConv<T>()) {  // conv1: weights only, the image needs no gradient
           PixelsToFloat(ws.obs + n * A0, s.s0, 0, s.s0, th.img.data());
           Conv1BackwardWeightsDirect(th.img.data(), s.s0, s.p1, da1, 0, s.p1, dw1, db1);
           continue;
@@ -474,8 +510,8 @@ void NetT<T>::BackwardEncoder(Workspace& ws) {
                         da1 + size_t(y0) * s.p1 * kConv1Out, dw1, db1, nullptr);
       }
     }
-  }
-  for (int t = 1; t < used; ++t) {
+  });
+  for (int t = 1; t < nt; ++t) {
     auto add = [](T* dst, const std::vector<T>& src, size_t n) {
       for (size_t i = 0; i < n; ++i) dst[i] += src[i];
     };

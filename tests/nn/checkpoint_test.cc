@@ -15,7 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class CheckpointTest : public ::testing::Test {
+class NnCheckpointTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("colonsim_nn_ckpt_" + std::to_string(::getpid()));
@@ -38,7 +38,7 @@ class CheckpointTest : public ::testing::Test {
   NetConfig c_;
 };
 
-TEST_F(CheckpointTest, RoundTripsWeightsAndAdam) {
+TEST_F(NnCheckpointTest, RoundTripsWeightsAndAdam) {
   Net a(c_);
   a.InitParams(5);
   Adam adam(a.buffer_size());
@@ -66,7 +66,7 @@ TEST_F(CheckpointTest, RoundTripsWeightsAndAdam) {
   EXPECT_THROW(LoadCheckpoint(Path("w.ckpt"), &b, &adam2), Error);
 }
 
-TEST_F(CheckpointTest, RefusesBadFiles) {
+TEST_F(NnCheckpointTest, RefusesBadFiles) {
   Net a(c_);
   const std::string p = Path("good.ckpt");
   SaveCheckpoint(p, a, nullptr);
@@ -99,7 +99,7 @@ TEST_F(CheckpointTest, RefusesBadFiles) {
 }
 
 // three Adam steps against the textbook formula in double
-TEST(AdamTest, MatchesBiasCorrectedFormula) {
+TEST(NnAdamTest, MatchesBiasCorrectedFormula) {
   std::vector<float> p = {1.0f, -2.0f, 0.5f}, g(3);
   std::vector<double> pd(p.begin(), p.end()), m(3, 0), v(3, 0);
   Adam adam(3);
@@ -117,7 +117,21 @@ TEST(AdamTest, MatchesBiasCorrectedFormula) {
   EXPECT_EQ(adam.step(), 3);
 }
 
-TEST(ClipTest, ScalesOnlyAboveTheLimit) {
+// the fused form (clip factor and zeroing inside Adam's pass) changes nothing else
+TEST(NnAdamTest, FusedScaleAndZeroMatchPlainStep) {
+  std::vector<float> p1 = {1, 2, 3, 4, 5}, p2 = p1, g1 = {0.5f, -1, 2, 0, 3}, g2 = g1;
+  Adam a(5), b(5);
+  for (auto& g : g1) g *= 0.25f;
+  a.Step(p1.data(), g1.data(), 0.1f);
+  b.Step(p2.data(), g2.data(), 0.1f, 2, 0.25f, true);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_FLOAT_EQ(p1[i], p2[i]);
+    EXPECT_EQ(g2[i], 0.0f);
+    EXPECT_FLOAT_EQ(a.m()[i], b.m()[i]);
+  }
+}
+
+TEST(NnClipTest, ScalesOnlyAboveTheLimit) {
   std::vector<float> g = {3.0f, 4.0f};
   EXPECT_FLOAT_EQ(ClipGradNorm(g.data(), 2, 10.0f), 5.0f);
   EXPECT_FLOAT_EQ(g[0], 3.0f);
@@ -126,7 +140,7 @@ TEST(ClipTest, ScalesOnlyAboveTheLimit) {
   EXPECT_NEAR(g[0] / g[1], 0.75, 1e-6);
 }
 
-TEST(CrcTest, KnownValue) {
+TEST(NnCrcTest, KnownValue) {
   EXPECT_EQ(Crc32("123456789", 9), 0xCBF43926u);  // the standard check value
 }
 

@@ -44,9 +44,9 @@ void ExpectGrad(const char* what, Vec& x, const Vec& g, const std::function<doub
   EXPECT_GT(checked, int(x.size() * 0.9)) << what << ": too many kink skips";
 }
 
-class ActTest : public ::testing::TestWithParam<Activation> {};
+class NnActTest : public ::testing::TestWithParam<Activation> {};
 
-TEST_P(ActTest, BiasActMatchesFiniteDifferences) {
+TEST_P(NnActTest, BiasActMatchesFiniteDifferences) {
   std::mt19937_64 rng(1);
   const int rows = 3, cols = 7;
   Vec x = Rand(rows * cols, rng, -2, 2), b = Rand(cols, rng), r = Rand(rows * cols, rng);
@@ -67,12 +67,12 @@ TEST_P(ActTest, BiasActMatchesFiniteDifferences) {
   ExpectGrad("b", b, db, f, act == Activation::kRelu);
 }
 
-INSTANTIATE_TEST_SUITE_P(All, ActTest,
+INSTANTIATE_TEST_SUITE_P(All, NnActTest,
                          ::testing::Values(Activation::kRelu, Activation::kElu,
                                            Activation::kSwish, Activation::kIdentity));
 
 // conv = im2col + GEMM + bias + act, backward through col2im to the input
-TEST(ConvTest, ForwardBackwardMatchFiniteDifferences) {
+TEST(NnConvTest, ForwardBackwardMatchFiniteDifferences) {
   std::mt19937_64 rng(2);
   const ConvGeom g{11, 2, 3, 2, 5};  // 11x11x2 in, 3x3 stride 2 -> 5x5
   const int cout = 4, K = g.patch(), rows = g.p * g.p;
@@ -108,7 +108,7 @@ TEST(ConvTest, ForwardBackwardMatchFiniteDifferences) {
 }
 
 // the first layer reads uint8 pixels scaled to [0, 1]
-TEST(ConvTest, Uint8InputIsScaled) {
+TEST(NnConvTest, Uint8InputIsScaled) {
   const ConvGeom g{8, 3, 8, 4, 1};
   std::vector<uint8_t> img(8 * 8 * 3);
   for (size_t i = 0; i < img.size(); ++i) img[i] = uint8_t(i % 256);
@@ -118,7 +118,7 @@ TEST(ConvTest, Uint8InputIsScaled) {
 }
 
 // split column / row ranges must add up to the whole layer
-TEST(LinearTest, SplitRangesMatchFiniteDifferences) {
+TEST(NnLinearTest, SplitRangesMatchFiniteDifferences) {
   std::mt19937_64 rng(3);
   const int n = 3, in = 37, out = 40;
   Vec x = Rand(n * in, rng), w = Rand(in * out, rng), b = Rand(out, rng), r = Rand(n * out, rng);
@@ -145,7 +145,7 @@ TEST(LinearTest, SplitRangesMatchFiniteDifferences) {
   ExpectGrad("x", x, dx, f);
 }
 
-TEST(LstmCellTest, BackwardMatchesFiniteDifferences) {
+TEST(NnLstmCellTest, BackwardMatchesFiniteDifferences) {
   std::mt19937_64 rng(4);
   const int rows = 2, H = 5;
   Vec pre = Rand(rows * 4 * H, rng, -2, 2), cprev = Rand(rows * H, rng);
@@ -165,7 +165,7 @@ TEST(LstmCellTest, BackwardMatchesFiniteDifferences) {
 }
 
 // a checker that cannot fail proves nothing: a wrong gradient must be caught
-TEST(GradCheckTest, CatchesAWrongGradient) {
+TEST(NnGradCheckTest, CatchesAWrongGradient) {
   std::mt19937_64 rng(5);
   Vec x = Rand(4, rng), r = Rand(4, rng);
   auto f = [&] {

@@ -41,9 +41,9 @@ struct GradCase {
   bool prev;
 };
 
-class NetGradTest : public ::testing::TestWithParam<GradCase> {};
+class NnNetGradTest : public ::testing::TestWithParam<GradCase> {};
 
-TEST_P(NetGradTest, PpoLossGradientMatchesFiniteDifferences) {
+TEST_P(NnNetGradTest, PpoLossGradientMatchesFiniteDifferences) {
   const NetConfig c = Small(GetParam().act, GetParam().prev);
   NetT<double> net(c);
   net.InitParams(3);
@@ -90,14 +90,14 @@ TEST_P(NetGradTest, PpoLossGradientMatchesFiniteDifferences) {
   EXPECT_EQ(prev_rows > 0, c.use_prev_action);
 }
 
-INSTANTIATE_TEST_SUITE_P(All, NetGradTest,
+INSTANTIATE_TEST_SUITE_P(All, NnNetGradTest,
                          ::testing::Values(GradCase{Activation::kRelu, false},
                                            GradCase{Activation::kRelu, true},
                                            GradCase{Activation::kElu, false},
                                            GradCase{Activation::kSwish, true}));
 
 // the reset at step 2 must cut every dependence on steps 0-1 and on h0
-TEST(NetTest, EpisodeStartCutsTheState) {
+TEST(NnNetTest, EpisodeStartCutsTheState) {
   const NetConfig c = Small(Activation::kElu, false);
   Net net(c);
   BatchData d = GradBatch(net.shape(), c);
@@ -116,7 +116,7 @@ TEST(NetTest, EpisodeStartCutsTheState) {
 }
 
 // a padded step holds the state and its output gradient is ignored
-TEST(NetTest, PaddingHoldsStateAndIsIgnored) {
+TEST(NnNetTest, PaddingHoldsStateAndIsIgnored) {
   const NetConfig c = Small(Activation::kRelu, false);
   Net net(c);
   BatchData d = GradBatch(net.shape(), c);
@@ -134,9 +134,13 @@ TEST(NetTest, PaddingHoldsStateAndIsIgnored) {
   for (size_t i = 0; i < g1.size(); ++i) ASSERT_EQ(g1[i], net.grads()[i]) << i;
 }
 
-// float and double nets with the same weights agree
-TEST(NetTest, FloatMatchesDouble) {
-  const NetConfig c = Small(Activation::kSwish, true);
+// float (direct AVX-512 conv kernels) and double (im2col + GEMM) nets with
+// the same weights agree; 84 exercises every kernel block width
+class NnFloatDoubleTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(NnFloatDoubleTest, FloatMatchesDouble) {
+  NetConfig c = Small(Activation::kSwish, true);
+  c.input_size = GetParam();
   Net f(c);
   NetT<double> d(c);
   for (size_t i = 0; i < f.buffer_size(); ++i) d.params()[i] = f.params()[i];
@@ -161,8 +165,10 @@ TEST(NetTest, FloatMatchesDouble) {
   EXPECT_LT(std::sqrt(num / den), 1e-5);
 }
 
+INSTANTIATE_TEST_SUITE_P(Sizes, NnFloatDoubleTest, ::testing::Values(36, 84, 128));
+
 // two threads compute what one does (sums in another order only)
-TEST(NetTest, TwoThreadsMatchOne) {
+TEST(NnNetTest, TwoThreadsMatchOne) {
   NetConfig c;
   c.input_size = 84;
   Net a(c, 1), b(c, 2);
@@ -189,7 +195,7 @@ TEST(NetTest, TwoThreadsMatchOne) {
 }
 
 // N envs stepped one at a time follow the same path as one training sequence
-TEST(NetTest, InferStepsMatchTrainForward) {
+TEST(NnNetTest, InferStepsMatchTrainForward) {
   const NetConfig c = Small(Activation::kRelu, true);
   Net net(c, 2);
   const int B = 3, L = 4, H = c.lstm, A = net.shape().act_dim;
@@ -217,7 +223,7 @@ TEST(NetTest, InferStepsMatchTrainForward) {
   (void)H;
 }
 
-TEST(NetTest, PaperSizes) {
+TEST(NnNetTest, PaperSizes) {
   NetConfig c;  // 128x128, 128 dense, 128 LSTM, 3x3 actions
   Net net(c);
   EXPECT_EQ(net.shape().flat, 6272);
@@ -232,7 +238,7 @@ TEST(NetTest, PaperSizes) {
   EXPECT_TRUE(std::isfinite(v[0]));
 }
 
-TEST(NetTest, ConfigIsStrict) {
+TEST(NnNetTest, ConfigIsStrict) {
   auto cfg = Config::LoadString("input_size: 84\nactivation: swish\nuse_prev_action: true\n", "t");
   NetConfig c = NetConfigFromConfig(cfg);
   EXPECT_EQ(c.input_size, 84);

@@ -51,7 +51,7 @@ void Export(const NetConfig& c, int B, int L, const std::string& prefix) {
   b.Write(prefix);
 }
 
-TEST(TorchReferenceTest, MatchesPyTorch) {
+TEST(NnTorchReferenceTest, MatchesPyTorch) {
   if (std::system("/usr/bin/python3 -c 'import torch' > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "python3-torch is not importable from /usr/bin/python3 (apt-get install "
                     "python3-torch libopenblas0-pthread to run this check)";

@@ -98,11 +98,11 @@ int main(int argc, char** argv) {
   auto train = [&](int B, int L) {
     SeqBatch in;
     in.num_seqs = B, in.seq_len = L, in.obs = obs.data(), in.h0 = h.data(), in.c0 = cs.data();
-    net.ZeroGrads();
     net.TrainForward(in, logits.data(), value.data());
     net.TrainBackward(dl.data(), dv.data());
-    colonsim::nn::ClipGradNorm(net.grads(), net.buffer_size(), 0.5f);
-    adam.Step(net.params(), net.grads(), 1e-5f, threads);
+    // clip to norm 0.5 inside Adam's pass, which also clears the grads for the next step
+    const float norm = colonsim::nn::GradNorm(net.grads(), net.buffer_size());
+    adam.Step(net.params(), net.grads(), 1e-5f, threads, colonsim::nn::ClipScale(norm, 0.5f), true);
   };
   auto row = [&](const char* name, const std::function<void()>& f, int samples) {
     if (only.empty() || only == name) std::printf("%s %.1f\n", name, Rate(f, samples, seconds));

@@ -1,8 +1,9 @@
-// Hand-written AVX-512 kernels for the first convolution (3 -> 16 channels,
-// 8x8, stride 4), the layer where im2col + GEMM loses most: with only 16
-// output channels, copying and packing the patches costs as much as the
-// arithmetic. These read the (float) image directly instead. Float only; the
-// double net and non-AVX-512 builds use the im2col path in layers.h.
+// Hand-written AVX-512 kernels for the two convolutions. With 16 or 32
+// output channels, im2col + GEMM spends as much on copying and packing the
+// patches as on arithmetic; these read the input maps in place, keep one
+// block of outputs (or of weight gradients) in registers and broadcast the
+// inputs. Float only; the double net (gradient checks) and non-AVX-512 builds
+// use the im2col path in layers.h, and the tests compare the two.
 #ifndef COLONSIM_NN_KERNELS_H_
 #define COLONSIM_NN_KERNELS_H_
 
@@ -11,7 +12,7 @@
 namespace colonsim::nn {
 
 // true when built with AVX-512 (the kernels below exist)
-bool HaveConv1Kernels();
+bool HaveDirectConvKernels();
 
 // img [side, side, 3] uint8 -> f [side, side, 3] float in [0, 1], only the
 // input rows r0..r1 (what output rows need)
@@ -25,6 +26,14 @@ void Conv1ForwardDirect(const float* f, int side, int p, const float* w, const f
 // dw [8*8*3, 16] += sum over positions of patch^T dz, db [16] += sum dz.
 void Conv1BackwardWeightsDirect(const float* f, int side, int p, const float* dz, int y0,
                                 int y1, float* dw, float* db);
+
+// Conv2 (16 -> 32 channels, 4x4, stride 2). Shapes: a [p1, p1, 16] conv1
+// output, w [4*4*16, 32], b [32], out [(y1 - y0) * p2, 32] = conv(a) + b.
+void Conv2ForwardDirect(const float* a, int p1, int p2, const float* w, const float* b, int y0,
+                        int y1, float* out);
+// dz [p2 * p2, 32] (a whole sample): dw [4*4*16, 32] += patch^T dz, db += sum dz.
+void Conv2BackwardWeightsDirect(const float* a, int p1, int p2, const float* dz, float* dw,
+                                float* db);
 
 }  // namespace colonsim::nn
 

@@ -15,6 +15,8 @@
 
 namespace colonsim::nn {
 
+class ThreadPool;
+
 // -------------------------------- parameters --------------------------------
 // One named tensor inside the flat buffer: [rows, cols] row-major at offset.
 struct TensorInfo {
@@ -74,7 +76,7 @@ class NetT {
   // a tensor by name; throws Error on an unknown name
   const TensorInfo& tensor(const std::string& name) const;
 
-  // 1..8 threads for inference and training (OpenMP, the batch is split)
+  // 1..8 threads for inference and training (own pool, the batch is split)
   void set_num_threads(int n);
   int num_threads() const { return num_threads_; }
 
@@ -108,6 +110,7 @@ class NetT {
   std::vector<TensorInfo> layout_;
   std::vector<T> params_, grads_;
   int num_threads_ = 1;
+  std::unique_ptr<ThreadPool> pool_;
   std::unique_ptr<Workspace> infer_ws_, train_ws_;
 };
 

@@ -5,9 +5,12 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace colonsim::nn {
+
+class ThreadPool;
 
 // --------------------------------- Adam -------------------------------------
 struct AdamConfig {
@@ -20,10 +23,14 @@ class Adam {
  public:
   // moments for a buffer of n floats, zeroed
   explicit Adam(size_t n, AdamConfig config = {});
+  ~Adam();
 
   // p -= lr * mhat / (sqrt(vhat) + eps) with mhat, vhat bias-corrected by the
-  // step count; n must match; split over num_threads
-  void Step(float* params, const float* grads, float lr, int num_threads = 1);
+  // step count, for g = grads * grad_scale (pass the clipping factor here to
+  // save a pass); with zero_grads the grads are cleared as they are read (saves
+  // the next ZeroGrads). Split over num_threads.
+  void Step(float* params, float* grads, float lr, int num_threads = 1, float grad_scale = 1.0f,
+            bool zero_grads = false);
 
   size_t size() const { return m_.size(); }
   int64_t step() const { return step_; }
@@ -39,9 +46,15 @@ class Adam {
   AdamConfig config_;
   std::vector<float> m_, v_;
   int64_t step_ = 0;
+  std::unique_ptr<ThreadPool> pool_;
 };
 
 // ------------------------------- clipping -----------------------------------
+// the global L2 norm of n gradients
+float GradNorm(const float* grads, size_t n);
+// the factor that brings a gradient of norm `norm` to at most max_norm (as
+// torch.nn.utils.clip_grad_norm_): 1, or max_norm / (norm + 1e-6)
+float ClipScale(float norm, float max_norm);
 // scales grads so their global L2 norm is at most max_norm; returns the norm
 // before scaling (what a trainer logs)
 float ClipGradNorm(float* grads, size_t n, float max_norm);
