@@ -1,6 +1,7 @@
 #include "colonsim/nn/kernels.h"
 
 #include <cstddef>
+#include <type_traits>
 
 #ifdef __AVX512F__
 #include <immintrin.h>
@@ -25,6 +26,26 @@ void PixelsToFloat(const uint8_t* img, int side, int r0, int r1, float* f) {
 bool HaveDirectConvKernels() { return true; }
 
 namespace {
+
+// Cuts a row of p outputs into ceil(p / 12) blocks of near-equal width (31 ->
+// 11 10 10): a narrow tail block would load a weight row per single FMA.
+// f(std::integral_constant<int, R>, x0) runs one block of R.
+template <typename F>
+inline void ForEachBlock(int p, F&& f) {
+  const int blocks = (p + 11) / 12;
+  for (int b = 0, x = 0; b < blocks; ++b) {
+    const int r = (p - x) / (blocks - b);  // the widest blocks come last
+    switch (r) {
+#define COLONSIM_NN_BLOCK(R) \
+  case R: f(std::integral_constant<int, R>(), x); break;
+      COLONSIM_NN_BLOCK(1) COLONSIM_NN_BLOCK(2) COLONSIM_NN_BLOCK(3) COLONSIM_NN_BLOCK(4)
+      COLONSIM_NN_BLOCK(5) COLONSIM_NN_BLOCK(6) COLONSIM_NN_BLOCK(7) COLONSIM_NN_BLOCK(8)
+      COLONSIM_NN_BLOCK(9) COLONSIM_NN_BLOCK(10) COLONSIM_NN_BLOCK(11) COLONSIM_NN_BLOCK(12)
+#undef COLONSIM_NN_BLOCK
+    }
+    x += r;
+  }
+}
 
 // R neighbouring output positions of one row: R accumulators of 16 channels,
 // each weight row loaded once and broadcast-multiplied by R pixels
@@ -53,33 +74,52 @@ void Conv1ForwardDirect(const float* f, int side, int p, const float* w, const f
   const __m512 bias = _mm512_loadu_ps(b);
   for (int y = y0; y < y1; ++y) {
     float* o = out + size_t(y - y0) * p * kOut;
-    int x = 0;
-    for (; x + 12 <= p; x += 12) ForwardBlock<12>(f, width, w, bias, y, x, o + x * kOut);
-    for (; x + 4 <= p; x += 4) ForwardBlock<4>(f, width, w, bias, y, x, o + x * kOut);
-    for (; x < p; ++x) ForwardBlock<1>(f, width, w, bias, y, x, o + x * kOut);
+    ForEachBlock(p, [&](auto r, int x) {
+      ForwardBlock<decltype(r)::value>(f, width, w, bias, y, x, o + x * kOut);
+    });
   }
 }
 
 void Conv1BackwardWeightsDirect(const float* f, int side, int p, const float* dz, int y0,
                                 int y1, float* dw, float* db) {
   const int width = side * kC;
-  // one kernel row (24 weights x 16 channels) lives in registers while every
-  // position of the block streams past
-  for (int ky = 0; ky < kK; ++ky) {
-    __m512 acc[kRun];
-    float* dwk = dw + ky * kRun * kOut;
-    for (int j = 0; j < kRun; ++j) acc[j] = _mm512_loadu_ps(dwk + j * kOut);
-    for (int y = y0; y < y1; ++y) {
-      const float* row = f + size_t(y * kS + ky) * width;
-      const float* d = dz + size_t(y - y0) * p * kOut;
-      for (int x = 0; x < p; ++x) {
-        const __m512 dv = _mm512_loadu_ps(d + x * kOut);
-        const float* px = row + x * kXStep;
-        for (int j = 0; j < kRun; ++j) acc[j] = _mm512_fmadd_ps(_mm512_set1_ps(px[j]), dv, acc[j]);
+  // Vectorised over the patch, not the channels: two kernel rows (48
+  // contiguous weights of dw^T) x 8 channels = 24 accumulators, so each step
+  // is 3 pixel loads + 8 broadcasts for 24 FMAs (channels-wide would need one
+  // broadcast per FMA). dw^T is transposed into dw at the end.
+  alignas(64) float dwt[kOut * kK * kRun];
+  for (int ky = 0; ky < kK; ky += 2) {
+    for (int c0 = 0; c0 < kOut; c0 += 8) {
+      __m512 acc[8][3];
+      for (int c = 0; c < 8; ++c)
+        for (int v = 0; v < 3; ++v) acc[c][v] = _mm512_setzero_ps();
+      for (int y = y0; y < y1; ++y) {
+        const float* ra = f + size_t(y * kS + ky) * width;
+        const float* rb = ra + width;  // the next kernel row
+        const float* d = dz + size_t(y - y0) * p * kOut + c0;
+        for (int x = 0; x < p; ++x) {
+          const float* pa = ra + x * kXStep;
+          const float* pb = rb + x * kXStep;
+          const __m512 x0 = _mm512_loadu_ps(pa);
+          const __m512 x1 = _mm512_insertf32x8(_mm512_castps256_ps512(_mm256_loadu_ps(pa + 16)),
+                                               _mm256_loadu_ps(pb), 1);
+          const __m512 x2 = _mm512_loadu_ps(pb + 8);
+          const float* dd = d + x * kOut;
+          for (int c = 0; c < 8; ++c) {
+            const __m512 g = _mm512_set1_ps(dd[c]);
+            acc[c][0] = _mm512_fmadd_ps(g, x0, acc[c][0]);
+            acc[c][1] = _mm512_fmadd_ps(g, x1, acc[c][1]);
+            acc[c][2] = _mm512_fmadd_ps(g, x2, acc[c][2]);
+          }
+        }
       }
+      for (int c = 0; c < 8; ++c)
+        for (int v = 0; v < 3; ++v)
+          _mm512_storeu_ps(dwt + (c0 + c) * kK * kRun + ky * kRun + v * 16, acc[c][v]);
     }
-    for (int j = 0; j < kRun; ++j) _mm512_storeu_ps(dwk + j * kOut, acc[j]);
   }
+  for (int k = 0; k < kK * kRun; ++k)
+    for (int c = 0; c < kOut; ++c) dw[k * kOut + c] += dwt[c * kK * kRun + k];
   __m512 s = _mm512_loadu_ps(db);
   const int rows = (y1 - y0) * p;
   for (int r = 0; r < rows; ++r) s = _mm512_add_ps(s, _mm512_loadu_ps(dz + r * kOut));
@@ -124,10 +164,9 @@ void Conv2ForwardDirect(const float* a, int p1, int p2, const float* w, const fl
   const __m512 b0 = _mm512_loadu_ps(b), b1 = _mm512_loadu_ps(b + 16);
   for (int y = y0; y < y1; ++y) {
     float* o = out + size_t(y - y0) * p2 * k2Out;
-    int x = 0;
-    for (; x + 12 <= p2; x += 12) Conv2Block<12>(a, width, w, b0, b1, y, x, o + x * k2Out);
-    for (; x + 4 <= p2; x += 4) Conv2Block<4>(a, width, w, b0, b1, y, x, o + x * k2Out);
-    for (; x < p2; ++x) Conv2Block<1>(a, width, w, b0, b1, y, x, o + x * k2Out);
+    ForEachBlock(p2, [&](auto r, int x) {
+      Conv2Block<decltype(r)::value>(a, width, w, b0, b1, y, x, o + x * k2Out);
+    });
   }
 }
 
