@@ -30,8 +30,14 @@ if ! /usr/bin/python3 -c "import torch" 2> /dev/null; then
 fi
 echo "# threads=$threads load: $(cut -d' ' -f1-3 /proc/loadavg)"
 ours="$("$bench" --threads "$threads" --seconds "$seconds")"
-# PyTorch's BLAS (OpenBLAS) and OpenMP pools get the same thread count as its intra-op pool
+# PyTorch's BLAS (OpenBLAS) and OpenMP pools get the same thread count as its
+# intra-op pool. PyTorch allocates fresh tensors every call; glibc hands large
+# ones back to the kernel and the next call page-faults them in again, which on
+# these VMs costs PyTorch up to 10x (a uint8->float conversion of 8 frames:
+# 6.8 ms vs 0.07 ms). The MALLOC_* settings keep freed memory in the process,
+# so the baseline is PyTorch at its best, not its allocator's worst.
 theirs="$(OMP_NUM_THREADS="$threads" OPENBLAS_NUM_THREADS="$threads" \
+  MALLOC_MMAP_THRESHOLD_=4294967296 MALLOC_TRIM_THRESHOLD_=68719476736 MALLOC_TOP_PAD_=268435456 \
   /usr/bin/python3 tools/bench_torch.py --threads "$threads" --seconds "$seconds")"
 echo "# load after: $(cut -d' ' -f1-3 /proc/loadavg)"
 while read -r row value; do

@@ -1,5 +1,7 @@
 #include "colonsim/nn/kernels.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <type_traits>
 
@@ -208,6 +210,116 @@ void Conv2BackwardWeightsDirect(const float* a, int p1, int p2, const float* dz,
   _mm512_storeu_ps(db + 16, s1);
 }
 
+// ------------------------------ dense, few rows -----------------------------
+
+namespace {
+
+// R rows x V*16 columns in registers, k streamed
+template <int R, int V>
+inline void FewRowsBlock(int in, int out, const float* x, const float* w, float* y) {
+  __m512 acc[R][V];
+  for (int i = 0; i < R; ++i)
+    for (int v = 0; v < V; ++v) acc[i][v] = _mm512_setzero_ps();
+  for (int k = 0; k < in; ++k) {
+    const float* wk = w + size_t(k) * out;
+    __m512 wv[V];
+    for (int v = 0; v < V; ++v) wv[v] = _mm512_loadu_ps(wk + 16 * v);
+    for (int i = 0; i < R; ++i) {
+      const __m512 b = _mm512_set1_ps(x[size_t(i) * in + k]);
+      for (int v = 0; v < V; ++v) acc[i][v] = _mm512_fmadd_ps(b, wv[v], acc[i][v]);
+    }
+  }
+  for (int i = 0; i < R; ++i)
+    for (int v = 0; v < V; ++v) _mm512_storeu_ps(y + size_t(i) * out + 16 * v, acc[i][v]);
+}
+
+template <int R>
+inline void FewRowsCols(int vecs, int in, int out, const float* x, const float* w, float* y) {
+  switch (vecs) {
+    case 1: FewRowsBlock<R, 1>(in, out, x, w, y); break;
+    case 2: FewRowsBlock<R, 2>(in, out, x, w, y); break;
+    case 3: FewRowsBlock<R, 3>(in, out, x, w, y); break;
+    default: FewRowsBlock<R, 4>(in, out, x, w, y); break;
+  }
+}
+
+}  // namespace
+
+void LinearFewRows(int n, int in, int out, int c0, int c1, const float* x, const float* w,
+                   float* y) {
+  // all rows at once (up to 8), so w is streamed once; at most 24 accumulators
+  for (int r = 0; r < n; r += 8) {
+    const int rows = std::min(8, n - r);
+    const int max_vecs = std::min(4, 24 / rows);
+    const float* xr = x + size_t(r) * in;
+    for (int c = c0; c < c1;) {
+      const int vecs = std::min(max_vecs, (c1 - c) / 16);
+      float* yr = y + size_t(r) * out + c;
+      switch (rows) {
+        case 1: FewRowsCols<1>(vecs, in, out, xr, w + c, yr); break;
+        case 2: FewRowsCols<2>(vecs, in, out, xr, w + c, yr); break;
+        case 3: FewRowsCols<3>(vecs, in, out, xr, w + c, yr); break;
+        case 4: FewRowsCols<4>(vecs, in, out, xr, w + c, yr); break;
+        case 5: FewRowsCols<5>(vecs, in, out, xr, w + c, yr); break;
+        case 6: FewRowsCols<6>(vecs, in, out, xr, w + c, yr); break;
+        case 7: FewRowsCols<7>(vecs, in, out, xr, w + c, yr); break;
+        default: FewRowsCols<8>(vecs, in, out, xr, w + c, yr); break;
+      }
+      c += 16 * vecs;
+    }
+  }
+}
+
+// -------------------------------- sigmoid, tanh -----------------------------
+
+namespace {
+
+// e^x for |x| <= 88: x = n ln2 + r, |r| <= ln2/2, e^r by Taylor to r^7
+inline __m512 ExpV(__m512 x) {
+  x = _mm512_min_ps(_mm512_max_ps(x, _mm512_set1_ps(-88.0f)), _mm512_set1_ps(88.0f));
+  const __m512 n = _mm512_roundscale_ps(_mm512_mul_ps(x, _mm512_set1_ps(1.44269504088896341f)),
+                                        _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  // r = x - n ln2, ln2 split in two for precision
+  __m512 r = _mm512_fnmadd_ps(n, _mm512_set1_ps(0.693145751953125f), x);
+  r = _mm512_fnmadd_ps(n, _mm512_set1_ps(1.428606765330187e-06f), r);
+  __m512 p = _mm512_set1_ps(1.0f / 5040);
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.0f / 720));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.0f / 120));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.0f / 24));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.0f / 6));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(0.5f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.0f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.0f));
+  return _mm512_scalef_ps(p, n);
+}
+
+inline __m512 SigmoidV(__m512 x) {
+  const __m512 one = _mm512_set1_ps(1.0f);
+  return _mm512_div_ps(one, _mm512_add_ps(one, ExpV(_mm512_sub_ps(_mm512_setzero_ps(), x))));
+}
+
+template <typename F>
+inline void Apply(const float* x, float* y, int n, F f) {
+  int i = 0;
+  for (; i + 16 <= n; i += 16) _mm512_storeu_ps(y + i, f(_mm512_loadu_ps(x + i)));
+  if (i < n) {
+    const __mmask16 m = __mmask16((1u << (n - i)) - 1);
+    _mm512_mask_storeu_ps(y + i, m, f(_mm512_maskz_loadu_ps(m, x + i)));
+  }
+}
+
+}  // namespace
+
+void SigmoidF(const float* x, float* y, int n) { Apply(x, y, n, SigmoidV); }
+
+void TanhF(const float* x, float* y, int n) {
+  // tanh x = 2 sigmoid(2x) - 1 (absolute error ~1e-7 near 0, fine for gates)
+  Apply(x, y, n, [](__m512 v) {
+    const __m512 s = SigmoidV(_mm512_add_ps(v, v));
+    return _mm512_sub_ps(_mm512_add_ps(s, s), _mm512_set1_ps(1.0f));
+  });
+}
+
 #else  // no AVX-512: the net uses im2col + GEMM instead
 
 bool HaveDirectConvKernels() { return false; }
@@ -215,6 +327,13 @@ void Conv1ForwardDirect(const float*, int, int, const float*, const float*, int,
 void Conv1BackwardWeightsDirect(const float*, int, int, const float*, int, int, float*, float*) {}
 void Conv2ForwardDirect(const float*, int, int, const float*, const float*, int, int, float*) {}
 void Conv2BackwardWeightsDirect(const float*, int, int, const float*, float*, float*) {}
+void LinearFewRows(int, int, int, int, int, const float*, const float*, float*) {}
+void SigmoidF(const float* x, float* y, int n) {
+  for (int i = 0; i < n; ++i) y[i] = 1.0f / (1.0f + std::exp(-x[i]));
+}
+void TanhF(const float* x, float* y, int n) {
+  for (int i = 0; i < n; ++i) y[i] = std::tanh(x[i]);
+}
 
 #endif
 

@@ -1,5 +1,7 @@
 #include "colonsim/nn/layers.h"
 
+#include "colonsim/nn/kernels.h"
+
 #include <cmath>
 #include <cstring>
 #include <type_traits>
@@ -132,8 +134,17 @@ template <typename T>
 void LinearForward(Activation act, int n, int in, int out, int c0, int c1, const T* x,
                    const T* w, const T* b, T* y, T* z) {
   const int nc = c1 - c0;
-  MapRS<T> yb(y + c0, n, nc, Eigen::OuterStride<>(out));
-  yb.noalias() = CMapR<T>(x, n, in) * CMapRS<T>(w + c0, in, nc, Eigen::OuterStride<>(out));
+  bool done = false;
+  if constexpr (std::is_same_v<T, float>) {  // inference batches: stream w, no packing
+    if (HaveDirectConvKernels() && n <= 8 && nc % 16 == 0) {
+      LinearFewRows(n, in, out, c0, c1, x, w, y);
+      done = true;
+    }
+  }
+  if (!done) {
+    MapRS<T> yb(y + c0, n, nc, Eigen::OuterStride<>(out));
+    yb.noalias() = CMapR<T>(x, n, in) * CMapRS<T>(w + c0, in, nc, Eigen::OuterStride<>(out));
+  }
   for (int r = 0; r < n; ++r)
     BiasActForward(act, 1, nc, b ? b + c0 : nullptr, y + static_cast<size_t>(r) * out + c0,
                    z ? z + static_cast<size_t>(r) * out + c0 : nullptr);
@@ -156,6 +167,23 @@ void LinearBackward(int n, int in, int out, int k0, int k1, const T* x, const T*
 
 template <typename T>
 void LstmCellForward(int rows, int H, T* gates, const T* c_prev, T* c, T* h) {
+  if constexpr (std::is_same_v<T, float>) {  // vectorised gates, no libm calls
+    if (HaveDirectConvKernels()) {
+      for (int r = 0; r < rows; ++r) {
+        float* gi = gates + size_t(r) * 4 * H;
+        const float* cp = c_prev + size_t(r) * H;
+        float* cr = c + size_t(r) * H;
+        float* hr = h + size_t(r) * H;
+        SigmoidF(gi, gi, 2 * H);            // i, f
+        TanhF(gi + 2 * H, gi + 2 * H, H);   // g
+        SigmoidF(gi + 3 * H, gi + 3 * H, H);  // o
+        for (int j = 0; j < H; ++j) cr[j] = gi[H + j] * cp[j] + gi[j] * gi[2 * H + j];
+        TanhF(cr, hr, H);
+        for (int j = 0; j < H; ++j) hr[j] *= gi[3 * H + j];
+      }
+      return;
+    }
+  }
   for (int r = 0; r < rows; ++r) {
     T* gi = gates + static_cast<size_t>(r) * 4 * H;
     T* gf = gi + H;
@@ -187,8 +215,16 @@ void LstmCellBackward(int rows, int H, const T* gates, const T* c_prev, const T*
     T* dcr = dc + static_cast<size_t>(r) * H;
     T* di = dgates + static_cast<size_t>(r) * 4 * H;
     T *df = di + H, *dg = di + 2 * H, *dO = di + 3 * H;
+    if constexpr (std::is_same_v<T, float>) {
+      if (HaveDirectConvKernels()) TanhF(cr, dO, H);  // tanh(c), parked in dO
+    }
     for (int j = 0; j < H; ++j) {
-      T tc = std::tanh(cr[j]);
+      T tc;
+      if constexpr (std::is_same_v<T, float>) {
+        tc = HaveDirectConvKernels() ? dO[j] : std::tanh(cr[j]);
+      } else {
+        tc = std::tanh(cr[j]);
+      }
       T dcj = dcr[j] + dhr[j] * go[j] * (T(1) - tc * tc);
       dO[j] = dhr[j] * tc * go[j] * (T(1) - go[j]);
       di[j] = dcj * gg[j] * gi[j] * (T(1) - gi[j]);

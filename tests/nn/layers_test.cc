@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "colonsim/nn/kernels.h"
 #include "nn_test_util.h"
 
 namespace colonsim::nn {
@@ -162,6 +163,19 @@ TEST(NnLstmCellTest, BackwardMatchesFiniteDifferences) {
                            dg.data());
   ExpectGrad("gates", pre, dg, f);
   ExpectGrad("c_prev", cprev, dc, f);
+}
+
+// the vectorised gate functions against libm, over and beyond the gate range
+TEST(NnKernelTest, SigmoidAndTanhMatchLibm) {
+  std::vector<float> x(4001), s(x.size()), t(x.size());
+  for (size_t i = 0; i < x.size(); ++i) x[i] = -100.0f + 0.05f * float(i);
+  SigmoidF(x.data(), s.data(), int(x.size()) - 3);  // a masked tail too
+  TanhF(x.data(), t.data(), int(x.size()) - 3);
+  for (size_t i = 0; i + 3 < x.size(); ++i) {
+    const double es = 1.0 / (1.0 + std::exp(-double(x[i]))), et = std::tanh(double(x[i]));
+    ASSERT_LE(std::abs(s[i] - es), 1e-7 + 2e-6 * es) << x[i];
+    ASSERT_LE(std::abs(t[i] - et), 3e-7) << x[i];
+  }
 }
 
 // a checker that cannot fail proves nothing: a wrong gradient must be caught

@@ -35,6 +35,19 @@ void Conv2ForwardDirect(const float* a, int p1, int p2, const float* w, const fl
 void Conv2BackwardWeightsDirect(const float* a, int p1, int p2, const float* dz, float* dw,
                                 float* db);
 
+// The dense layer for a few rows (inference): y[:, c0:c1] = x w[:, c0:c1],
+// x [n, in], w [in, out], y [n, out]; (c1 - c0) a multiple of 16. Streams w
+// once per 4 rows instead of packing it (Eigen packs all of w every call,
+// which costs as much as the product when n is 1-8).
+void LinearFewRows(int n, int in, int out, int c0, int c1, const float* x, const float* w,
+                   float* y);
+
+// Vectorised logistic and tanh for the LSTM gates (libm's scalar tanhf and
+// expf were 10% of an inference step). exp is a degree-7 Taylor polynomial
+// on [-ln2/2, ln2/2] times 2^n: relative error < 1e-7. In place allowed.
+void SigmoidF(const float* x, float* y, int n);
+void TanhF(const float* x, float* y, int n);
+
 }  // namespace colonsim::nn
 
 #endif  // COLONSIM_NN_KERNELS_H_
