@@ -1,0 +1,248 @@
+// Capsule vs wall contact, ours: Bullet's soft-rigid contact tests nodes only
+// and lets the capsule through (FACTS). We test the capsule's axis segment
+// against every wall triangle near it, so a stretched triangle cannot slip
+// over the capsule between its nodes, and push the triangle out position-
+// based (inverse-mass weighted), handing the momentum change to the capsule.
+#include <algorithm>
+#include <cmath>
+
+#include "world_impl.h"
+
+namespace colonsim::physics {
+namespace {
+
+using Eigen::Vector3d;
+
+// closest point of triangle abc to p (Ericson, Real-Time Collision Detection
+// 5.1.5), as barycentric weights
+Vector3d ClosestOnTriangle(const Vector3d& p, const Vector3d& a, const Vector3d& b,
+                           const Vector3d& c) {
+  const Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
+  const Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double v = d1 / (d1 - d3);
+    return {1 - v, v, 0};
+  }
+  const Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double w = d2 / (d2 - d6);
+    return {1 - w, 0, w};
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return {0, 1 - w, w};
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  const double v = vb * denom, w = vc * denom;
+  return {1 - v - w, v, w};
+}
+
+// closest points of segments p0p1 and q0q1: parameters s, t in [0, 1]
+void ClosestSegmentSegment(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0,
+                           const Vector3d& q1, double* s, double* t) {
+  const Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  const double c = d1.dot(r), b = d1.dot(d2);
+  const double denom = a * e - b * b;
+  double ss = denom > 1e-12 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+  double tt = e > 1e-12 ? (b * ss + f) / e : 0.0;
+  if (tt < 0) {
+    tt = 0;
+    ss = a > 1e-12 ? std::clamp(-c / a, 0.0, 1.0) : 0.0;
+  } else if (tt > 1) {
+    tt = 1;
+    ss = a > 1e-12 ? std::clamp((b - c) / a, 0.0, 1.0) : 0.0;
+  }
+  *s = ss;
+  *t = tt;
+}
+
+struct SegTri {
+  Vector3d bary;     // on the triangle
+  Vector3d on_axis;  // on the segment
+  double dist2;
+};
+
+// closest points between segment p0p1 and triangle abc (not handling an
+// actual crossing, which the caller checks first)
+SegTri ClosestSegmentTriangle(const Vector3d& p0, const Vector3d& p1, const Vector3d& a,
+                              const Vector3d& b, const Vector3d& c) {
+  SegTri best{{1, 0, 0}, p0, INFINITY};
+  auto consider = [&](const Vector3d& bary, const Vector3d& on_axis) {
+    const Vector3d q = bary[0] * a + bary[1] * b + bary[2] * c;
+    const double d2 = (q - on_axis).squaredNorm();
+    if (d2 < best.dist2) best = {bary, on_axis, d2};
+  };
+  consider(ClosestOnTriangle(p0, a, b, c), p0);
+  consider(ClosestOnTriangle(p1, a, b, c), p1);
+  const Vector3d* v[3] = {&a, &b, &c};
+  for (int k = 0; k < 3; ++k) {
+    double s, t;
+    ClosestSegmentSegment(p0, p1, *v[k], *v[(k + 1) % 3], &s, &t);
+    Vector3d bary = Vector3d::Zero();
+    bary[k] = 1 - t;
+    bary[(k + 1) % 3] = t;
+    consider(bary, p0 + s * (p1 - p0));
+  }
+  return best;
+}
+
+// where the segment crosses the triangle's plane inside it, if it does
+bool SegmentHitsTriangle(const Vector3d& p0, const Vector3d& p1, const Vector3d& a,
+                         const Vector3d& b, const Vector3d& c, Vector3d* bary) {
+  const Vector3d d = p1 - p0, e1 = b - a, e2 = c - a, p = d.cross(e2);
+  const double det = e1.dot(p);
+  if (std::abs(det) < 1e-12) return false;
+  const Vector3d s = p0 - a;
+  const double u = s.dot(p) / det;
+  if (u < 0 || u > 1) return false;
+  const Vector3d q = s.cross(e1);
+  const double v = d.dot(q) / det;
+  if (v < 0 || u + v > 1) return false;
+  const double t = e2.dot(q) / det;
+  if (t < 0 || t > 1) return false;
+  *bary = {1 - u - v, u, v};
+  return true;
+}
+
+}  // namespace
+
+void World::Impl::ResolveContacts(bool transfer) {
+  // m_q holds the substep's start positions only while stepping
+  const bool use_history = transfer;
+  const CapsuleState s = ReadCapsule();
+  const Vector3d u = s.Forward();
+  const double r = radius_mm, hs = half_segment_mm;
+  const Vector3d p0 = s.center - hs * u, p1 = s.center + hs * u;
+  // outward from the lumen, for a face the axis pierces
+  const geometry::CenterlineProjection pc =
+      model.centerline.ProjectNear(s.center, hint_segment, 60);
+  // the capsule's velocity, updated contact by contact (sequential impulses,
+  // so heavy wall nodes cannot overshoot the light capsule)
+  Vector3d v_c = s.velocity, w_c = s.angular_velocity;
+  const double im_c = transfer ? 1.0 / cfg.capsule.mass_kg : 0.0;
+  const Eigen::Matrix3d rot = s.orientation.toRotationMatrix();
+  const Eigen::Matrix3d inv_inertia =
+      transfer ? Eigen::Matrix3d(rot * inertia_local.cwiseInverse().asDiagonal() * rot.transpose())
+               : Eigen::Matrix3d::Zero();
+
+  // triangles whose bounding sphere comes near the capsule (with slack for
+  // the pushes of later passes)
+  constexpr double kSlackMm = 5.0;
+  btSoftBody::tNodeArray& nodes = patch->m_nodes;
+  std::vector<int>& near = contact_candidates;
+  near.clear();
+  for (int i = 0; i < static_cast<int>(patch_triangles.size()); ++i) {
+    const Eigen::Vector3i& t = patch_triangles[i];
+    if (nodes[t[0]].m_im + nodes[t[1]].m_im + nodes[t[2]].m_im <= 0) continue;
+    const Vector3d a = ToEigen(nodes[t[0]].m_x), b = ToEigen(nodes[t[1]].m_x),
+                   c = ToEigen(nodes[t[2]].m_x);
+    const Vector3d centroid = (a + b + c) / 3.0;
+    const double bound2 = std::max({(a - centroid).squaredNorm(), (b - centroid).squaredNorm(),
+                                    (c - centroid).squaredNorm()});
+    const double ta = std::clamp((centroid - s.center).dot(u), -hs, hs);
+    const double reach = r + std::sqrt(bound2) + kSlackMm;
+    if ((centroid - (s.center + ta * u)).squaredNorm() <= reach * reach) near.push_back(i);
+  }
+
+  // Gauss-Seidel passes: a push of one triangle moves its neighbours' corners
+  constexpr int kPasses = 4;
+  for (int pass = 0; pass < kPasses; ++pass) {
+    bool moved = false;
+    for (int ti : near) {
+      const Eigen::Vector3i& t = patch_triangles[ti];
+      btSoftBody::Node* n[3] = {&nodes[t[0]], &nodes[t[1]], &nodes[t[2]]};
+      const double im[3] = {n[0]->m_im, n[1]->m_im, n[2]->m_im};
+      const Vector3d a = ToEigen(n[0]->m_x), b = ToEigen(n[1]->m_x), c = ToEigen(n[2]->m_x);
+
+      Vector3d bary, normal, contact_point, on_axis;
+      const bool pierced = SegmentHitsTriangle(p0, p1, a, b, c, &bary);
+      if (pierced) {
+        contact_point = on_axis = bary[0] * a + bary[1] * b + bary[2] * c;
+        normal = (b - a).cross(c - a).normalized();
+        if (normal.dot(contact_point - pc.point_mm) < 0) normal = -normal;
+      } else {
+        const SegTri st = ClosestSegmentTriangle(p0, p1, a, b, c);
+        if (st.dist2 >= r * r) continue;
+        bary = st.bary;
+        contact_point = bary[0] * a + bary[1] * b + bary[2] * c;
+        on_axis = st.on_axis;
+        const double d = std::sqrt(st.dist2);
+        normal = d > 1e-9 ? Vector3d((contact_point - on_axis) / d) : u.unitOrthogonal();
+      }
+      // keep the side the wall was on at the start of the substep: a node
+      // pulled fast by springs or links can cross the axis within a substep
+      // and would otherwise be pushed out on the far side (tunnelling)
+      if (use_history) {
+        const Vector3d qa = ToEigen(n[0]->m_q), qb = ToEigen(n[1]->m_q), qc = ToEigen(n[2]->m_q);
+        const Vector3d before = bary[0] * qa + bary[1] * qb + bary[2] * qc;
+        if (pierced) {
+          Vector3d unused;
+          if (!SegmentHitsTriangle(p0, p1, qa, qb, qc, &unused) &&
+              (before - contact_point).dot(normal) < 0)
+            normal = -normal;
+        } else {
+          const double tb = std::clamp((before - s.center).dot(u), -hs, hs);
+          const Vector3d radial_before = before - (s.center + tb * u);
+          if (radial_before.norm() > 1e-6 && radial_before.dot(normal) < 0)
+            normal = radial_before.normalized();
+        }
+      }
+      // how far the contact point must move along the normal to clear the capsule
+      double push;
+      if (pierced) {
+        const double depth = std::max((p0 - contact_point).dot(normal),
+                                      (p1 - contact_point).dot(normal));
+        push = r + std::max(0.0, depth);
+      } else {
+        push = r - (contact_point - on_axis).dot(normal);
+      }
+      if (push <= 0) continue;
+      if (push > 1e-3) moved = true;
+      double w_wall = 0;
+      for (int k = 0; k < 3; ++k) w_wall += bary[k] * bary[k] * im[k];
+      if (w_wall <= 0) continue;
+      // positions: the wall point moves by `push` (the capsule is driven)
+      for (int k = 0; k < 3; ++k)
+        n[k]->m_x += ToBt((bary[k] * im[k] / w_wall * push) * normal);
+      // velocities: an inelastic normal impulse between wall point and capsule
+      Vector3d v_point = Vector3d::Zero();
+      for (int k = 0; k < 3; ++k) v_point += bary[k] * ToEigen(n[k]->m_v);
+      const Vector3d arm = contact_point - s.center;
+      const double vn = (v_point - v_c - w_c.cross(arm)).dot(normal);
+      if (vn >= 0) continue;
+      const Vector3d arm_n = arm.cross(normal);
+      const double j = -vn / (w_wall + im_c + arm_n.dot(inv_inertia * arm_n));
+      // Coulomb friction on the tangential slip, at most friction x j
+      const Vector3d v_rel = v_point - v_c - w_c.cross(arm);
+      Vector3d slip = v_rel - v_rel.dot(normal) * normal;
+      Vector3d impulse = j * normal;
+      const double slip_speed = slip.norm();
+      if (slip_speed > 1e-9 && cfg.wall.friction > 0) {
+        const Vector3d tangent = slip / slip_speed;
+        const Vector3d arm_t = arm.cross(tangent);
+        const double jt_stop = slip_speed / (w_wall + im_c + arm_t.dot(inv_inertia * arm_t));
+        impulse -= std::min(jt_stop, cfg.wall.friction * j) * tangent;
+      }
+      for (int k = 0; k < 3; ++k) n[k]->m_v += ToBt((bary[k] * im[k]) * impulse);
+      v_c -= im_c * impulse;
+      w_c -= inv_inertia * arm.cross(impulse);
+    }
+    if (!moved) break;
+  }
+  if (transfer) {
+    capsule->setLinearVelocity(ToBt(v_c));
+    capsule->setAngularVelocity(ToBt(w_c));
+  }
+}
+
+}  // namespace colonsim::physics

@@ -1,0 +1,108 @@
+// World's private state, shared by world.cc (stepping, guard, measures) and
+// patch.cc (the Bullet soft-body patch, rest springs, capsule contact).
+#ifndef COLONSIM_PHYSICS_WORLD_IMPL_H_
+#define COLONSIM_PHYSICS_WORLD_IMPL_H_
+
+#include <BulletSoftBody/btSoftBody.h>
+#include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
+#include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <vector>
+
+#include "colonsim/physics/world.h"
+#include "wall_model.h"
+
+namespace colonsim::physics {
+
+inline btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+inline Eigen::Vector3d ToEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+
+// the capsule's state in double precision, read from Bullet
+struct CapsuleState {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d Forward() const { return orientation * Eigen::Vector3d::UnitZ(); }
+};
+
+// what each wall node is doing now
+enum class NodeRole : unsigned char { kOutside, kPinned, kDynamic };
+
+struct World::Impl {
+  Impl(const geometry::ColonModel& m, const WorldConfig& c);
+  ~Impl();
+
+  // ---------------------------------- Bullet ---------------------------------
+  // (re)creates the Bullet world and the capsule body; drops the patch
+  void BuildBullet();
+  void DestroyBullet();
+  CapsuleState ReadCapsule() const;
+  void WriteCapsule(const Eigen::Vector3d& center, const Eigen::Quaterniond& q);
+
+  // ---------------------------------- patch ----------------------------------
+  // rebuilds the simulated patch around arc length `center_arc` (patch.cc)
+  void BuildPatch(double center_arc);
+  // copies positions and velocities of the dynamic nodes out of Bullet
+  void SyncFromPatch();
+  // implicit rest spring-dampers of the dynamic nodes, as velocity changes
+  void ApplyRestSprings(double h);
+  // pushes dynamic nodes out of the capsule and hands their momentum change to
+  // it; `transfer` false only moves nodes (placement)
+  void ResolveContacts(bool transfer);
+  // does the segment from -> to cross the deformed patch surface an odd number of times
+  bool CrossesWallOddly(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const;
+
+  // ---------------------------------- stepping -------------------------------
+  // the magnetic pull on the capsule for one substep of h seconds
+  void ApplyDrive(const TipCommand& cmd, double h);
+  void RelaxKinematic(double dt);
+  // lumen guard; true if the capsule was outside and was put back
+  bool GuardLumen();
+  void Recover(const CapsuleState& s);
+  void MeasureWall(bool through_wall);
+
+  const geometry::ColonModel& model;
+  WorldConfig cfg;
+  WallModel wall;
+  double half_segment_mm = 0;  // capsule axis half-length between cap centres
+  double radius_mm = 0;
+  Eigen::Vector3d inertia_local = Eigen::Vector3d::Ones();  // kg mm^2
+
+  std::unique_ptr<btSoftBodyRigidBodyCollisionConfiguration> collision_config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
+  std::unique_ptr<btSoftRigidDynamicsWorld> world;
+  std::unique_ptr<btCapsuleShapeZ> capsule_shape;
+  std::unique_ptr<btRigidBody> capsule;
+  std::unique_ptr<btSoftBody> patch;
+
+  // per mesh vertex
+  std::vector<Eigen::Vector3d> pos;  // current position
+  std::vector<Eigen::Vector3d> vel;  // dynamic nodes only, as of the last sync
+  std::vector<Eigen::Vector3f> surface;
+  std::vector<NodeRole> role;
+  std::vector<int> local;            // index in the patch or -1
+  std::vector<unsigned char> relaxing_flag;
+  std::vector<int> relaxing;         // non-dynamic nodes still displaced
+  // the patch
+  std::vector<int> patch_nodes;      // global index of each patch node
+  std::vector<int> dynamic_local;    // patch-local indices of dynamic nodes
+  std::vector<Eigen::Vector3i> patch_triangles;  // patch-local indices
+  double patch_center_arc = 0;
+  std::vector<int> contact_candidates;  // scratch of ResolveContacts
+
+  Eigen::Vector3d lead_mm = Eigen::Vector3d::Zero();  // where the magnet holds the capsule, relative
+  Eigen::Vector3d lead_rad = Eigen::Vector3d::Zero();  // and in orientation (world axes)
+  int hint_segment = 0;  // centreline segment of the capsule centre
+  WallState wall_state;
+  double time_s = 0;
+};
+
+}  // namespace colonsim::physics
+
+#endif  // COLONSIM_PHYSICS_WORLD_IMPL_H_

@@ -1,0 +1,3 @@
+add_library(colonsim_physics_testing STATIC tube_model.cc)
+target_link_libraries(colonsim_physics_testing PUBLIC colonsim_physics)
+colonsim_add_test(physics_test SOURCES world_test.cc DEPS colonsim_physics_testing)

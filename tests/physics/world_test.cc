@@ -1,0 +1,234 @@
+// Physical outcomes of the world on small inline models and on C3.
+#include "colonsim/physics/world.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "colonsim/common/config.h"
+#include "colonsim/common/error.h"
+#include "colonsim/geometry/generator.h"
+#include "colonsim/physics/world_config.h"
+#include "tube_model.h"
+
+namespace colonsim::physics {
+namespace {
+
+constexpr double kDt = 1.0 / 30.0;
+
+// a capsule at x = 200 of a straight 25 mm tube, pointing radially (+y)
+geometry::Pose FacingWall() {
+  geometry::Pose p;
+  p.orientation =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY());
+  p.position_mm = Eigen::Vector3d(200, 18, 0);
+  return p;
+}
+
+struct PushResult {
+  double peak_mm = 0;
+  int perforations = 0;
+  int recoveries = 0;
+  double final_mm = 0;
+};
+
+// pushes into the wall at 20 mm/s with the given force bound for
+// `push_steps`, then lets go for `rest_steps`
+PushResult PushIntoWall(const geometry::ColonModel& tube, double force_n, int push_steps = 120,
+                        int rest_steps = 0) {
+  WorldConfig c;
+  c.drive.max_force_n = force_n;
+  World w(tube, c);
+  w.Reset(FacingWall());
+  TipCommand push;
+  push.insertion_mm_s = 20;
+  PushResult r;
+  for (int i = 0; i < push_steps + rest_steps; ++i) {
+    w.Step(i < push_steps ? push : TipCommand{}, kDt);
+    r.peak_mm = std::max(r.peak_mm, w.wall().max_displacement_mm);
+    r.recoveries += w.wall().recovered_this_step;
+  }
+  r.perforations = w.wall().perforations;
+  r.final_mm = w.wall().max_displacement_mm;
+  return r;
+}
+
+TEST(WorldTest, PushingHarderDisplacesTheWallMore) {
+  const geometry::ColonModel tube = testing::StraightTube(400, 25);
+  const WorldConfig defaults;
+  const double bound = defaults.drive.max_force_n;
+  const PushResult quarter = PushIntoWall(tube, bound / 4);
+  const PushResult half = PushIntoWall(tube, bound / 2);
+  EXPECT_GT(quarter.peak_mm, 3.0);
+  EXPECT_GT(half.peak_mm, quarter.peak_mm + 3.0);
+  // half the bound stays clearly below a perforation
+  EXPECT_LT(half.peak_mm, defaults.guard.perforation_mm - 5.0);
+  EXPECT_EQ(half.perforations, 0);
+  EXPECT_EQ(half.recoveries, 0);
+}
+
+TEST(WorldTest, PushingAtTheBoundPerforatesOnce) {
+  const geometry::ColonModel tube = testing::StraightTube(400, 25);
+  const WorldConfig defaults;
+  // the wall passes 30 mm about 0.9 s into the push; push 0.6 s more, let go
+  const PushResult full = PushIntoWall(tube, defaults.drive.max_force_n, 45, 60);
+  EXPECT_GT(full.peak_mm, defaults.guard.perforation_mm);
+  EXPECT_EQ(full.perforations, 1);
+  EXPECT_LT(full.final_mm, 1.0);
+}
+
+TEST(WorldTest, NoCommandKeepsTipAndWallAtRest) {
+  const geometry::ColonModel tube = testing::StraightTube(400, 25);
+  World w(tube, WorldConfig{});
+  const geometry::Pose start = testing::PoseAtArc(tube, 150);
+  w.Reset(start);
+  for (int i = 0; i < 300; ++i) w.Step(TipCommand{}, kDt);
+  EXPECT_LT((w.tip().position_mm - start.position_mm).norm(), 1e-3);
+  EXPECT_LT(w.tip().orientation.angularDistance(start.orientation), 1e-4);
+  EXPECT_LT(w.wall().max_displacement_mm, 1e-3);
+  EXPECT_EQ(w.wall().perforations, 0);
+  EXPECT_NEAR(w.sim_time_s(), 10.0, 1e-9);
+}
+
+TEST(WorldTest, InsertionAndRotationFollowTheCommand) {
+  const geometry::ColonModel tube = testing::StraightTube(400, 25);
+  World w(tube, WorldConfig{});
+  w.Reset(testing::PoseAtArc(tube, 100));
+  TipCommand cmd;
+  cmd.insertion_mm_s = 10;
+  for (int i = 0; i < 60; ++i) w.Step(cmd, kDt);  // 2 s at 10 mm/s
+  EXPECT_NEAR(w.tip().position_mm.x(), 120.0, 1.0);
+  EXPECT_NEAR(w.tip_velocity_mm_s().x(), 10.0, 0.5);
+  TipCommand roll;
+  roll.roll_rad_s = 0.5;
+  const Eigen::Vector3d right0 = w.tip().Right();
+  for (int i = 0; i < 30; ++i) w.Step(roll, kDt);  // 1 s at 0.5 rad/s about the axis
+  const double turned = std::acos(std::clamp(right0.dot(w.tip().Right()), -1.0, 1.0));
+  EXPECT_NEAR(turned, 0.5, 0.05);
+}
+
+// a state fingerprint: every bit of the tip, the wall and the counters
+uint64_t Fingerprint(const World& w) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* p, size_t n) {
+    const unsigned char* b = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  const geometry::Pose t = w.tip();
+  mix(t.position_mm.data(), sizeof(double) * 3);
+  mix(t.orientation.coeffs().data(), sizeof(double) * 4);
+  for (const auto& v : w.surface_vertices_mm()) mix(v.data(), sizeof(float) * 3);
+  mix(&w.wall().max_displacement_mm, sizeof(double));
+  mix(&w.wall().perforations, sizeof(int));
+  return h;
+}
+
+// a deterministic pseudo-random command sequence (no global RNG)
+TipCommand RandomCommand(uint64_t& state) {
+  auto next = [&]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<int>((state >> 33) % 3) - 1;  // -1, 0, +1
+  };
+  TipCommand c;
+  c.pitch_rad_s = 0.5 * next();
+  c.yaw_rad_s = 0.5 * next();
+  c.roll_rad_s = 0.5 * next();
+  c.insertion_mm_s = 10;
+  return c;
+}
+
+TEST(WorldTest, SameCommandsGiveBitwiseIdenticalStates) {
+  const geometry::ColonModel tube = testing::BentTube();
+  World a(tube, WorldConfig{});
+  World b(tube, WorldConfig{});
+  const geometry::Pose start = testing::PoseAtArc(tube, 60);
+  a.Reset(start);
+  b.Reset(start);
+  uint64_t ra = 7, rb = 7;
+  for (int i = 0; i < 400; ++i) {
+    a.Step(RandomCommand(ra), kDt);
+    b.Step(RandomCommand(rb), kDt);
+  }
+  EXPECT_EQ(Fingerprint(a), Fingerprint(b));
+  // and Reset replays the same trajectory in the same world
+  const uint64_t first = Fingerprint(a);
+  a.Reset(start);
+  ra = 7;
+  for (int i = 0; i < 400; ++i) a.Step(RandomCommand(ra), kDt);
+  EXPECT_EQ(Fingerprint(a), first);
+}
+
+// the long run: random steering with insertion always on; every step ends
+// with the capsule inside the (deformed) lumen or records a perforation and
+// recovers; all finite; afterwards the wall returns to rest
+void LongRandomRun(const geometry::ColonModel& model, int steps) {
+  World w(model, WorldConfig{});
+  w.Reset(testing::PoseAtArc(model, 60));
+  uint64_t rng = 12345;
+  int outside_without_recovery = 0, recoveries = 0;
+  for (int i = 0; i < steps; ++i) {
+    w.Step(RandomCommand(rng), kDt);
+    const geometry::Pose t = w.tip();
+    ASSERT_TRUE(t.position_mm.allFinite()) << "step " << i;
+    ASSERT_TRUE(t.orientation.coeffs().allFinite()) << "step " << i;
+    ASSERT_TRUE(std::isfinite(w.wall().max_displacement_mm)) << "step " << i;
+    ASSERT_LE(w.wall().max_displacement_mm, w.config().guard.max_node_displacement_mm + 1e-6);
+    recoveries += w.wall().recovered_this_step;
+    if (i % 10 == 0 || w.wall().recovered_this_step) {
+      const bool inside = testing::InsideSurface(model.mesh, w.surface_vertices_mm(),
+                                                 w.capsule_center_mm());
+      if (!inside && !w.wall().recovered_this_step) ++outside_without_recovery;
+      if (w.wall().recovered_this_step) EXPECT_TRUE(inside) << "recovered outside, step " << i;
+    }
+  }
+  EXPECT_EQ(outside_without_recovery, 0);
+  // a recovery always comes with a counted perforation
+  EXPECT_GE(w.wall().perforations, recoveries > 0 ? 1 : 0);
+  for (const auto& v : w.surface_vertices_mm()) ASSERT_TRUE(v.allFinite());
+  // still: the wall settles (where the capsule lies in a bend it may stay
+  // pressed), away from the capsule it is back at rest: no drift
+  for (int i = 0; i < 150; ++i) w.Step(TipCommand{}, kDt);
+  const double settled = w.wall().max_displacement_mm;
+  for (int i = 0; i < 30; ++i) w.Step(TipCommand{}, kDt);
+  EXPECT_NEAR(w.wall().max_displacement_mm, settled, 0.2);
+  const auto& s = w.surface_vertices_mm();
+  const double arc = model.centerline.Project(w.capsule_center_mm()).arc_mm;
+  for (size_t v = 0; v < s.size(); ++v) {
+    const double away = std::abs(model.vertex_arc_mm[v] - arc);
+    if (away > 200) {
+      ASSERT_EQ(s[v], model.mesh.vertices_mm[v]) << "vertex " << v;
+    } else if (away > 60) {
+      ASSERT_LT((s[v] - model.mesh.vertices_mm[v]).norm(), 0.5) << "vertex " << v;
+    }
+  }
+}
+
+TEST(WorldTest, LongRandomRunOnBentTubeStaysInsideAndRelaxes) {
+  LongRandomRun(testing::BentTube(), 3000);
+}
+
+TEST(WorldTest, LongRandomRunOnC3StaysInsideAndRelaxes) {
+  geometry::GeneratorParams params = geometry::NamedColonParams(3);
+  const geometry::ColonModel c3 = geometry::GenerateColon(params, "C3");
+  LongRandomRun(c3, 20000);
+}
+
+TEST(WorldConfigTest, ReadsKeysAndRejectsBadValues) {
+  const Config ok = Config::LoadString(
+      "substeps: 6\ndrive:\n  max_force_n: 0.8\nwall:\n  support_pa_per_mm: 90\n", "inline");
+  const WorldConfig w = FromConfig(ok);
+  EXPECT_EQ(w.substeps, 6);
+  EXPECT_DOUBLE_EQ(w.drive.max_force_n, 0.8);
+  EXPECT_DOUBLE_EQ(w.wall.support_pa_per_mm, 90);
+  EXPECT_DOUBLE_EQ(w.capsule.mass_kg, 0.020);
+  ok.CheckAllUsed();
+  EXPECT_THROW(FromConfig(Config::LoadString("drive:\n  max_force_n: -1\n", "inline")),
+               colonsim::Error);
+  EXPECT_THROW(FromConfig(Config::LoadString("capsule:\n  length_mm: 10\n", "inline")),
+               colonsim::Error);
+}
+
+}  // namespace
+}  // namespace colonsim::physics
