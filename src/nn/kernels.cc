@@ -210,62 +210,72 @@ void Conv2BackwardWeightsDirect(const float* a, int p1, int p2, const float* dz,
   _mm512_storeu_ps(db + 16, s1);
 }
 
-// ------------------------------ dense, few rows -----------------------------
+// --------------------------------- dense, no packing ------------------------
 
 namespace {
 
-// R rows x V*16 columns in registers, k streamed
+// R rows x V*16 columns in registers over the k slab [k0, k1)
 template <int R, int V>
-inline void FewRowsBlock(int in, int out, const float* x, const float* w, float* y) {
+inline void NoPackBlock(int k0, int k1, int out, const float* x, int ldx, const float* w,
+                        float* y, int ldy, bool load) {
   __m512 acc[R][V];
   for (int i = 0; i < R; ++i)
-    for (int v = 0; v < V; ++v) acc[i][v] = _mm512_setzero_ps();
-  for (int k = 0; k < in; ++k) {
+    for (int v = 0; v < V; ++v)
+      acc[i][v] = load ? _mm512_loadu_ps(y + size_t(i) * ldy + 16 * v) : _mm512_setzero_ps();
+  for (int k = k0; k < k1; ++k) {
     const float* wk = w + size_t(k) * out;
     __m512 wv[V];
     for (int v = 0; v < V; ++v) wv[v] = _mm512_loadu_ps(wk + 16 * v);
     for (int i = 0; i < R; ++i) {
-      const __m512 b = _mm512_set1_ps(x[size_t(i) * in + k]);
+      const __m512 b = _mm512_set1_ps(x[size_t(i) * ldx + k]);
       for (int v = 0; v < V; ++v) acc[i][v] = _mm512_fmadd_ps(b, wv[v], acc[i][v]);
     }
   }
   for (int i = 0; i < R; ++i)
-    for (int v = 0; v < V; ++v) _mm512_storeu_ps(y + size_t(i) * out + 16 * v, acc[i][v]);
+    for (int v = 0; v < V; ++v) _mm512_storeu_ps(y + size_t(i) * ldy + 16 * v, acc[i][v]);
 }
 
+// one row block across the columns c0..c1, at most 24 accumulators
 template <int R>
-inline void FewRowsCols(int vecs, int in, int out, const float* x, const float* w, float* y) {
-  switch (vecs) {
-    case 1: FewRowsBlock<R, 1>(in, out, x, w, y); break;
-    case 2: FewRowsBlock<R, 2>(in, out, x, w, y); break;
-    case 3: FewRowsBlock<R, 3>(in, out, x, w, y); break;
-    default: FewRowsBlock<R, 4>(in, out, x, w, y); break;
+inline void NoPackRows(int k0, int k1, int out, int c0, int c1, const float* x, int ldx,
+                       const float* w, float* y, int ldy, bool load) {
+  constexpr int kMaxV = 24 / R < 4 ? 24 / R : 4;
+  for (int c = c0; c < c1;) {
+    const int vecs = std::min(kMaxV, (c1 - c) / 16);
+    switch (vecs) {
+      case 1: NoPackBlock<R, 1>(k0, k1, out, x, ldx, w + c, y + c, ldy, load); break;
+      case 2: NoPackBlock<R, 2>(k0, k1, out, x, ldx, w + c, y + c, ldy, load); break;
+      case 3: NoPackBlock<R, kMaxV < 3 ? kMaxV : 3>(k0, k1, out, x, ldx, w + c, y + c, ldy, load); break;
+      default: NoPackBlock<R, kMaxV>(k0, k1, out, x, ldx, w + c, y + c, ldy, load); break;
+    }
+    c += 16 * vecs;
   }
 }
 
 }  // namespace
 
-void LinearFewRows(int n, int in, int out, int c0, int c1, const float* x, const float* w,
-                   float* y) {
-  // all rows at once (up to 8), so w is streamed once; at most 24 accumulators
-  for (int r = 0; r < n; r += 8) {
-    const int rows = std::min(8, n - r);
-    const int max_vecs = std::min(4, 24 / rows);
-    const float* xr = x + size_t(r) * in;
-    for (int c = c0; c < c1;) {
-      const int vecs = std::min(max_vecs, (c1 - c) / 16);
-      float* yr = y + size_t(r) * out + c;
+void LinearNoPack(int n, int in, int out, int c0, int c1, const float* x, int ldx,
+                  const float* w, float* y, int ldy, bool accumulate) {
+  constexpr int kSlab = 256;
+  for (int k0 = 0; k0 < in; k0 += kSlab) {
+    const int k1 = std::min(in, k0 + kSlab);
+    const bool load = accumulate || k0 > 0;
+    for (int r = 0; r < n;) {
+      // up to 8 rows stream w once; larger batches go 6 rows (4 vectors) a block
+      const int rows = n - r <= 8 ? n - r : 6;
+      const float* xr = x + size_t(r) * ldx;
+      float* yr = y + size_t(r) * ldy;
       switch (rows) {
-        case 1: FewRowsCols<1>(vecs, in, out, xr, w + c, yr); break;
-        case 2: FewRowsCols<2>(vecs, in, out, xr, w + c, yr); break;
-        case 3: FewRowsCols<3>(vecs, in, out, xr, w + c, yr); break;
-        case 4: FewRowsCols<4>(vecs, in, out, xr, w + c, yr); break;
-        case 5: FewRowsCols<5>(vecs, in, out, xr, w + c, yr); break;
-        case 6: FewRowsCols<6>(vecs, in, out, xr, w + c, yr); break;
-        case 7: FewRowsCols<7>(vecs, in, out, xr, w + c, yr); break;
-        default: FewRowsCols<8>(vecs, in, out, xr, w + c, yr); break;
+        case 1: NoPackRows<1>(k0, k1, out, c0, c1, xr, ldx, w, yr, ldy, load); break;
+        case 2: NoPackRows<2>(k0, k1, out, c0, c1, xr, ldx, w, yr, ldy, load); break;
+        case 3: NoPackRows<3>(k0, k1, out, c0, c1, xr, ldx, w, yr, ldy, load); break;
+        case 4: NoPackRows<4>(k0, k1, out, c0, c1, xr, ldx, w, yr, ldy, load); break;
+        case 5: NoPackRows<5>(k0, k1, out, c0, c1, xr, ldx, w, yr, ldy, load); break;
+        case 6: NoPackRows<6>(k0, k1, out, c0, c1, xr, ldx, w, yr, ldy, load); break;
+        case 7: NoPackRows<7>(k0, k1, out, c0, c1, xr, ldx, w, yr, ldy, load); break;
+        default: NoPackRows<8>(k0, k1, out, c0, c1, xr, ldx, w, yr, ldy, load); break;
       }
-      c += 16 * vecs;
+      r += rows;
     }
   }
 }
@@ -327,7 +337,7 @@ void Conv1ForwardDirect(const float*, int, int, const float*, const float*, int,
 void Conv1BackwardWeightsDirect(const float*, int, int, const float*, int, int, float*, float*) {}
 void Conv2ForwardDirect(const float*, int, int, const float*, const float*, int, int, float*) {}
 void Conv2BackwardWeightsDirect(const float*, int, int, const float*, float*, float*) {}
-void LinearFewRows(int, int, int, int, int, const float*, const float*, float*) {}
+void LinearNoPack(int, int, int, int, int, const float*, int, const float*, float*, int, bool) {}
 void SigmoidF(const float* x, float* y, int n) {
   for (int i = 0; i < n; ++i) y[i] = 1.0f / (1.0f + std::exp(-x[i]));
 }

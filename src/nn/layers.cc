@@ -136,8 +136,8 @@ void LinearForward(Activation act, int n, int in, int out, int c0, int c1, const
   const int nc = c1 - c0;
   bool done = false;
   if constexpr (std::is_same_v<T, float>) {  // inference batches: stream w, no packing
-    if (HaveDirectConvKernels() && n <= 8 && nc % 16 == 0) {
-      LinearFewRows(n, in, out, c0, c1, x, w, y);
+    if (HaveDirectConvKernels() && n <= 64 && nc % 16 == 0) {
+      LinearNoPack(n, in, out, c0, c1, x, in, w, y, out, false);
       done = true;
     }
   }

@@ -355,8 +355,18 @@ void NetT<T>::Recur(Workspace& ws) {
         std::memcpy(hp, hsrc, sizeof(T) * H), std::memcpy(cp, csrc, sizeof(T) * H);
       }
     }
-    MapRS<T>(&ws.gates[size_t(t) * H4], B, H4, Eigen::OuterStride<>(L * H4)).noalias() +=
-        CMapRS<T>(&ws.hp[size_t(t) * H], B, H, Eigen::OuterStride<>(L * H)) * wh;
+    bool done = false;
+    if constexpr (std::is_same_v<T, float>) {  // no packing, no allocation
+      if (DirectConv<T>() && B <= 64 && H4 % 16 == 0) {
+        LinearNoPack(B, H, H4, 0, H4, &ws.hp[size_t(t) * H], L * H, wh.data(),
+                     &ws.gates[size_t(t) * H4], L * H4, true);
+        done = true;
+      }
+    }
+    if (!done) {
+      MapRS<T>(&ws.gates[size_t(t) * H4], B, H4, Eigen::OuterStride<>(L * H4)).noalias() +=
+          CMapRS<T>(&ws.hp[size_t(t) * H], B, H, Eigen::OuterStride<>(L * H)) * wh;
+    }
     for (int b = 0; b < B; ++b) {
       const size_t n = size_t(b) * L + t;
       if (ws.mask[n]) {

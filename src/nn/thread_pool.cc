@@ -34,22 +34,22 @@ void ThreadPool::Work(int t) {
     SpinThenWait(generation_, seen);
     seen = generation_.load();
     if (stop_.load()) return;
-    (*job_)(t);
+    call_(fn_, t);
     pending_.fetch_sub(1);
     pending_.notify_all();
   }
 }
 
-void ThreadPool::Run(const std::function<void(int)>& fn) {
+void ThreadPool::RunRaw(void (*call)(void*, int), void* fn) {
   if (n_ == 1) {
-    fn(0);
+    call(fn, 0);
     return;
   }
-  job_ = &fn;
+  call_ = call, fn_ = fn;
   pending_.store(n_ - 1);
   generation_.fetch_add(1);
   generation_.notify_all();
-  fn(0);
+  call(fn, 0);
   for (uint32_t p = pending_.load(); p != 0; p = pending_.load()) SpinThenWait(pending_, p);
 }
 

@@ -35,12 +35,14 @@ void Conv2ForwardDirect(const float* a, int p1, int p2, const float* w, const fl
 void Conv2BackwardWeightsDirect(const float* a, int p1, int p2, const float* dz, float* dw,
                                 float* db);
 
-// The dense layer for a few rows (inference): y[:, c0:c1] = x w[:, c0:c1],
-// x [n, in], w [in, out], y [n, out]; (c1 - c0) a multiple of 16. Streams w
-// once per 4 rows instead of packing it (Eigen packs all of w every call,
-// which costs as much as the product when n is 1-8).
-void LinearFewRows(int n, int in, int out, int c0, int c1, const float* x, const float* w,
-                   float* y);
+// A dense product without packing, for inference-sized batches:
+// y[:, c0:c1] (+)= x w[:, c0:c1], x [n, in] (row stride ldx), w [in, out],
+// y [n, out] (row stride ldy); (c1 - c0) a multiple of 16. w is read in
+// slabs of 256 rows that stay in L2 while every block of 6 rows passes.
+// Eigen would pack all of w every call (as costly as the product for 1-8
+// rows) and malloc its packing buffers (inference must not allocate).
+void LinearNoPack(int n, int in, int out, int c0, int c1, const float* x, int ldx,
+                  const float* w, float* y, int ldy, bool accumulate);
 
 // Vectorised logistic and tanh for the LSTM gates (libm's scalar tanhf and
 // expf were 10% of an inference step). exp is a degree-7 Taylor polynomial

@@ -8,7 +8,7 @@
 
 #include <atomic>
 #include <cstdint>
-#include <functional>
+#include <type_traits>
 #include <thread>
 #include <vector>
 
@@ -23,17 +23,24 @@ class ThreadPool {
   ThreadPool& operator=(const ThreadPool&) = delete;
 
   int size() const { return n_; }
-  // runs fn(t) for t = 0..n-1 (t = 0 on the caller) and returns when all are done
-  void Run(const std::function<void(int)>& fn);
+  // runs fn(t) for t = 0..n-1 (t = 0 on the caller) and returns when all are
+  // done; fn is called through a pointer, never copied (no allocation)
+  template <typename F>
+  void Run(F&& fn) {
+    using Fn = std::remove_reference_t<F>;
+    RunRaw([](void* f, int t) { (*static_cast<Fn*>(f))(t); }, const_cast<void*>(static_cast<const void*>(&fn)));
+  }
   // inside Run only: returns once all n threads have called it
   void Barrier();
 
  private:
+  void RunRaw(void (*call)(void*, int), void* fn);
   void Work(int t);
 
   int n_;
   std::vector<std::thread> workers_;
-  const std::function<void(int)>* job_ = nullptr;
+  void (*call_)(void*, int) = nullptr;
+  void* fn_ = nullptr;
   std::atomic<uint32_t> generation_{0};  // one step per Run; workers wait on it
   std::atomic<uint32_t> pending_{0};     // workers still inside the job
   std::atomic<uint32_t> arrived_{0}, barrier_gen_{0};
