@@ -1,18 +1,23 @@
 // colonsim: one headless program for simulating, evaluating and training
 // colonoscopy navigation. Every subcommand is added by src/app/cmd_*.cc.
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 
 #include "colonsim/app/commands.h"
 #include "colonsim/common/error.h"
 
 int main(int argc, char** argv) {
+  // llvmpipe's own render threads only add overhead at 128 px: each env
+  // renders on its own thread instead (the user may still override it)
+  setenv("LP_NUM_THREADS", "0", 0);
   CLI::App app{"colonsim: autonomous colonoscopy navigation simulator"};
   app.set_version_flag("--version", COLONSIM_VERSION);
   app.require_subcommand(1);
   colonsim::app::AddColonsCommand(app);
   colonsim::app::AddRenderCommand(app);
   colonsim::app::AddEvalCommand(app);
+  colonsim::app::AddTrainCommand(app);
   colonsim::app::AddBenchCommand(app);
   try {
     app.parse(argc, argv);

@@ -3,6 +3,7 @@
 #define COLONSIM_APP_COMMANDS_H_
 
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace colonsim::app {
 
@@ -12,6 +13,10 @@ void AddColonsCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);
 // eval, table: headless evaluation and its comparison table
 void AddEvalCommand(CLI::App& app);
+// train: PPO in process, with checkpoints and --resume
+void AddTrainCommand(CLI::App& app);
+// redraws <run>/learning_curve.png from its CSV
+void PlotLearningCurve(const std::string& run_dir);
 // bench world | bench env
 void AddBenchCommand(CLI::App& app);
 

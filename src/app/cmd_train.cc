@@ -1,0 +1,61 @@
+// colonsim train --config configs/dvc_c0.yaml --out runs/NAME [--resume] [--seed S]
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+
+#include "colonsim/app/commands.h"
+#include "colonsim/app/plots.h"
+#include "colonsim/common/error.h"
+#include "colonsim/rl/trainer.h"
+
+namespace colonsim::app {
+namespace fs = std::filesystem;
+namespace {
+
+std::atomic<bool> g_train_stop{false};
+
+void OnTrainInterrupt(int) {
+  g_train_stop = true;  // finish the segment, checkpoint, stop
+  std::signal(SIGINT, SIG_DFL);
+}
+
+}  // namespace
+
+// learning_curve.png beside learning_curve.csv: the paper's normalised
+// cumulative reward and the success rate against env steps
+void PlotLearningCurve(const std::string& run_dir) {
+  const auto rows = rl::ReadCurve((fs::path(run_dir) / "learning_curve.csv").string());
+  Series reward{"reward (normalised, per step)", {}, {}}, success{"success rate", {}, {}},
+      progress{"progress", {}, {}};
+  for (const auto& r : rows) {
+    for (Series* s : {&reward, &success, &progress}) s->x.push_back(r.steps / 1e6);
+    reward.y.push_back(r.reward_norm);
+    success.y.push_back(r.success);
+    progress.y.push_back(r.progress);
+  }
+  PlotLines((fs::path(run_dir) / "learning_curve.png").string(), {reward, success, progress},
+            "learning curve: " + run_dir, "env steps (millions)", "");
+}
+
+void AddTrainCommand(CLI::App& app) {
+  auto opt = std::make_shared<rl::TrainOptions>();
+  opt->config_path = std::string(COLONSIM_ROOT) + "/configs/dvc_c0.yaml";
+  auto* t = app.add_subcommand("train", "Train a DVC policy by PPO (in process)");
+  t->add_option("--config", opt->config_path, "training config (YAML)")->capture_default_str();
+  t->add_option("--out", opt->out_dir, "run folder")->required();
+  t->add_flag("--resume", opt->resume, "continue the run in --out from its last checkpoint");
+  t->add_option("--seed", opt->seed_override, "run seed (overrides ppo.seed)");
+  t->add_option("--max-steps", opt->max_steps, "stop after this many env steps (smoke tests)");
+  t->add_option("--curve-every", opt->rows_every_iterations, "PPO iterations per learning-curve row")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  t->callback([opt] {
+    std::signal(SIGINT, OnTrainInterrupt);
+    std::signal(SIGTERM, OnTrainInterrupt);
+    rl::Train(*opt, &g_train_stop, PlotLearningCurve);
+    std::printf("run: %s\npolicy: %s/policy.ckpt\ncurve: %s/learning_curve.png\n", opt->out_dir.c_str(),
+                opt->out_dir.c_str(), opt->out_dir.c_str());
+  });
+}
+
+}  // namespace colonsim::app

@@ -1,0 +1,2 @@
+colonsim_add_module(rl SOURCES learner.cc ppo_config.cc ppo_loss.cc rollout.cc trainer.cc
+                    DEPS colonsim_env colonsim_nn colonsim_geometry nlohmann_json::nlohmann_json)

@@ -1,0 +1,110 @@
+#include "colonsim/rl/learner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+
+namespace colonsim::rl {
+
+double Scheduled(Schedule s, double start, double floor, double progress) {
+  if (s == Schedule::kConstant) return start;
+  return std::max(floor, start + (floor - start) * std::clamp(progress, 0.0, 1.0));
+}
+
+Learner::Learner(nn::Net* net, const PpoConfig& config)
+    : net_(net), config_(config), adam_(net->buffer_size()) {}
+
+UpdateStats Learner::Update(const RolloutBuffer& buf, double progress, std::mt19937_64& rng) {
+  const int L = buf.seq_len, B = buf.branches, H = buf.lstm, A = 3 * B, F = buf.frame_bytes;
+  const int seqs_per_mb = config_.minibatch_size / L, n_mb = config_.minibatch_size;
+  UpdateStats st;
+  st.learning_rate = Scheduled(config_.lr_schedule, config_.learning_rate, 1e-10, progress);
+  st.entropy_coef = Scheduled(config_.entropy_schedule, config_.entropy_coef, 1e-5, progress);
+  st.clip_epsilon = Scheduled(config_.clip_schedule, config_.clip_epsilon, 0.1, progress);
+  const PpoCoefs coefs{st.clip_epsilon, config_.value_coef, st.entropy_coef};
+
+  // advantages normalised over the whole update buffer (ML-Agents)
+  norm_adv_ = buf.advantages;
+  if (config_.normalize_advantages && !norm_adv_.empty()) {
+    double mean = 0, var = 0;
+    for (float a : norm_adv_) mean += a;
+    mean /= norm_adv_.size();
+    for (float a : norm_adv_) var += (a - mean) * (a - mean);
+    const double sd = std::sqrt(var / norm_adv_.size()) + 1e-8;
+    for (float& a : norm_adv_) a = static_cast<float>((a - mean) / sd);
+  }
+
+  obs_.resize(static_cast<size_t>(n_mb) * F);
+  starts_.resize(n_mb);
+  actions_.resize(n_mb * B);
+  prev_.resize(n_mb * B);
+  h0_.resize(seqs_per_mb * H);
+  c0_.resize(seqs_per_mb * H);
+  for (auto* v : {&logp_, &values_old_, &adv_, &ret_, &values_, &dvalues_}) v->resize(n_mb);
+  logits_.resize(n_mb * A);
+  dlogits_.resize(n_mb * A);
+
+  std::vector<int> order(buf.sequences());
+  for (int epoch = 0; epoch < config_.epochs; ++epoch) {
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), rng);
+    for (size_t first = 0; first + seqs_per_mb <= order.size(); first += seqs_per_mb) {
+      // gather whole sequences: their memory at the start, their steps after
+      for (int j = 0; j < seqs_per_mb; ++j) {
+        const int q = order[first + j], s0 = q * L, d0 = j * L;
+        std::memcpy(&obs_[static_cast<size_t>(d0) * F], &buf.obs[static_cast<size_t>(s0) * F],
+                    static_cast<size_t>(L) * F);
+        std::copy_n(&buf.starts[s0], L, &starts_[d0]);
+        std::copy_n(&buf.actions[s0 * B], L * B, &actions_[d0 * B]);
+        std::copy_n(&buf.prev_actions[s0 * B], L * B, &prev_[d0 * B]);
+        std::copy_n(&buf.logp[s0], L, &logp_[d0]);
+        std::copy_n(&buf.values[s0], L, &values_old_[d0]);
+        std::copy_n(&norm_adv_[s0], L, &adv_[d0]);
+        std::copy_n(&buf.returns[s0], L, &ret_[d0]);
+        std::copy_n(&buf.h0[q * H], H, &h0_[j * H]);
+        std::copy_n(&buf.c0[q * H], H, &c0_[j * H]);
+      }
+      nn::SeqBatch in;
+      in.num_seqs = seqs_per_mb;
+      in.seq_len = L;
+      in.obs = obs_.data();
+      in.h0 = h0_.data();
+      in.c0 = c0_.data();
+      in.prev_actions = net_->config().use_prev_action ? prev_.data() : nullptr;
+      in.episode_start = starts_.data();
+      net_->TrainForward(in, logits_.data(), values_.data());
+
+      LossInput li;
+      li.n = n_mb;
+      li.branches = B;
+      li.logits = logits_.data();
+      li.values = values_.data();
+      li.actions = actions_.data();
+      li.old_logp = logp_.data();
+      li.old_values = values_old_.data();
+      li.advantages = adv_.data();
+      li.returns = ret_.data();
+      const LossStats ls = PpoLoss(li, coefs, dlogits_.data(), dvalues_.data());
+
+      net_->ZeroGrads();
+      net_->TrainBackward(dlogits_.data(), dvalues_.data());
+      st.grad_norm += nn::ClipGradNorm(net_->grads(), net_->buffer_size(), static_cast<float>(config_.max_grad_norm));
+      adam_.Step(net_->params(), net_->grads(), static_cast<float>(st.learning_rate), net_->num_threads());
+
+      st.loss.loss += ls.loss;
+      st.loss.policy += ls.policy;
+      st.loss.value += ls.value;
+      st.loss.entropy += ls.entropy;
+      st.loss.approx_kl += ls.approx_kl;
+      st.loss.clip_fraction += ls.clip_fraction;
+      ++st.minibatches;
+    }
+  }
+  const double k = 1.0 / std::max(1, st.minibatches);
+  st.loss.loss *= k, st.loss.policy *= k, st.loss.value *= k, st.loss.entropy *= k;
+  st.loss.approx_kl *= k, st.loss.clip_fraction *= k, st.grad_norm *= k;
+  return st;
+}
+
+}  // namespace colonsim::rl

@@ -1,0 +1,87 @@
+#include "colonsim/rl/ppo_config.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "colonsim/common/error.h"
+
+namespace colonsim::rl {
+namespace {
+
+Schedule ReadSchedule(const Config& c, const std::string& key, Schedule fallback) {
+  const std::string v = c.GetChoice(key, fallback == Schedule::kLinear ? "linear" : "constant",
+                                    {"linear", "constant"});
+  return v == "linear" ? Schedule::kLinear : Schedule::kConstant;
+}
+
+}  // namespace
+
+TrainConfig TrainConfigFromYaml(const Config& root) {
+  TrainConfig t;
+  PpoConfig& p = t.ppo;
+  const Config c = root.Section("ppo");
+  p.num_envs = c.GetInt("num_envs", p.num_envs, 1, 256);
+  p.env_threads = c.GetInt("env_threads", p.env_threads, 1, 64);
+  p.time_horizon = c.GetInt("time_horizon", p.time_horizon, 1, 100000);
+  p.sequence_length = c.GetInt("sequence_length", p.sequence_length, 1, 10000);
+  p.minibatch_size = c.GetInt("minibatch_size", p.minibatch_size, 1, 1 << 20);
+  p.epochs = c.GetInt("epochs", p.epochs, 1, 100);
+  p.gamma = c.GetDouble("gamma", p.gamma, 0, 1);
+  p.gae_lambda = c.GetDouble("gae_lambda", p.gae_lambda, 0, 1);
+  p.clip_epsilon = c.GetDouble("clip_epsilon", p.clip_epsilon, 0, 1);
+  p.learning_rate = c.GetDouble("learning_rate", p.learning_rate, 0, 1);
+  p.entropy_coef = c.GetDouble("entropy_coef", p.entropy_coef, 0, 10);
+  p.value_coef = c.GetDouble("value_coef", p.value_coef, 0, 100);
+  p.max_grad_norm = c.GetDouble("max_grad_norm", p.max_grad_norm, 0, 1e6);
+  p.lr_schedule = ReadSchedule(c, "lr_schedule", p.lr_schedule);
+  p.entropy_schedule = ReadSchedule(c, "entropy_schedule", p.entropy_schedule);
+  p.clip_schedule = ReadSchedule(c, "clip_schedule", p.clip_schedule);
+  p.normalize_advantages = c.GetBool("normalize_advantages", p.normalize_advantages);
+  p.checkpoint_every_steps = static_cast<int64_t>(
+      c.GetDouble("checkpoint_every_steps", static_cast<double>(p.checkpoint_every_steps), 1, 1e12));
+  p.learner_threads = c.GetInt("learner_threads", p.learner_threads, 1, 64);
+  p.seed = static_cast<uint64_t>(c.GetDouble("seed", static_cast<double>(p.seed), 0, 1e15));
+  const std::string where = c.where();
+  if (p.time_horizon % p.sequence_length != 0)
+    throw Error("config " + where + ": time_horizon must be a multiple of sequence_length (whole sequences)");
+  if (p.minibatch_size % p.sequence_length != 0 || p.buffer_size() % p.minibatch_size != 0)
+    throw Error("config " + where + ": minibatch_size must be a multiple of sequence_length and divide "
+                "num_envs * time_horizon (minibatches are cut into whole sequences)");
+
+  t.net = nn::NetConfigFromConfig(root.Section("net"));
+  t.env = env::EnvConfigFromYaml(root);
+  if (t.net.input_size != t.env.image_size)
+    throw Error("config " + root.where() + ": net.input_size " + std::to_string(t.net.input_size) +
+                " differs from env.image_size " + std::to_string(t.env.image_size) + " (make them equal)");
+
+  for (const Config& s : root.List("stages")) {
+    Stage st;
+    st.name = s.GetString("name", "stage" + std::to_string(t.stages.size()));
+    st.steps = static_cast<int64_t>(s.GetDouble("steps", static_cast<double>(st.steps), 1, 1e12));
+    const std::string colons = s.GetString("colons", "");
+    std::stringstream in(colons);
+    for (std::string item; std::getline(in, item, ',');)
+      if (!item.empty()) st.colons.push_back(item);
+    st.generated = s.GetInt("generated", 0, 0, 100000);
+    st.generated_seed0 = static_cast<uint64_t>(s.GetDouble("generated_seed0", 1000, 0, 1e15));
+    st.complexity_lo = s.GetDouble("complexity_lo", 0.0, 0, 1.5);
+    st.complexity_hi = s.GetDouble("complexity_hi", st.complexity_lo, st.complexity_lo, 1.5);
+    if (st.colons.empty() == (st.generated == 0))
+      throw Error("config " + s.where() + ": give either colons (e.g. C0) or generated (a count), not both or neither");
+    t.stages.push_back(st);
+  }
+  if (t.stages.empty()) throw Error("config " + root.where() + ": no stages (add e.g. stages: [{colons: C0, steps: 1500000}])");
+  root.CheckAllUsed();
+  return t;
+}
+
+TrainConfig LoadTrainConfig(const std::string& path) {
+  TrainConfig t = TrainConfigFromYaml(Config::LoadFile(path));
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  t.yaml = ss.str();
+  return t;
+}
+
+}  // namespace colonsim::rl

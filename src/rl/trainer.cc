@@ -1,0 +1,325 @@
+#include "colonsim/rl/trainer.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "colonsim/common/error.h"
+#include "colonsim/env/vec_env.h"
+#include "colonsim/geometry/generator.h"
+#include "colonsim/geometry/io.h"
+#include "colonsim/nn/checkpoint.h"
+#include "colonsim/rl/learner.h"
+#include "colonsim/rl/rollout.h"
+
+namespace colonsim::rl {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// the trainer's counters and RNGs at a checkpoint
+struct State {
+  int stage = 0;
+  int64_t steps = 0, stage_steps = 0, iteration = 0, episodes = 0, segment = 0, curve_rows = 0;
+  std::string collect_rng, learn_rng;
+};
+
+nlohmann::json ToJson(const State& s) {
+  return {{"stage", s.stage},           {"steps", s.steps},     {"stage_steps", s.stage_steps},
+          {"iteration", s.iteration},   {"episodes", s.episodes}, {"segment", s.segment},
+          {"curve_rows", s.curve_rows}, {"collect_rng", s.collect_rng}, {"learn_rng", s.learn_rng}};
+}
+
+State FromJson(const nlohmann::json& j) {
+  State s;
+  s.stage = j.at("stage");
+  s.steps = j.at("steps");
+  s.stage_steps = j.at("stage_steps");
+  s.iteration = j.at("iteration");
+  s.episodes = j.at("episodes");
+  s.segment = j.at("segment");
+  s.curve_rows = j.at("curve_rows");
+  s.collect_rng = j.at("collect_rng");
+  s.learn_rng = j.at("learn_rng");
+  return s;
+}
+
+void WriteAtomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw Error("run file " + path + ": cannot write it (is the disk full or the folder read-only?)");
+  }
+  fs::rename(tmp, path);
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("run file " + path + ": cannot read it");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::shared_ptr<const geometry::ColonModel>> StageColons(const Stage& st) {
+  std::vector<std::shared_ptr<const geometry::ColonModel>> out;
+  for (const auto& c : st.colons) {
+    try {
+      out.push_back(std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon(c)));
+    } catch (const Error& e) {
+      throw Error("stage '" + st.name + "': colon " + c + ": " + e.what());
+    }
+  }
+  for (int k = 0; k < st.generated; ++k) {
+    geometry::GeneratorParams p;
+    p.seed = st.generated_seed0 + k;
+    p.complexity = st.generated <= 1 ? st.complexity_lo
+                                     : st.complexity_lo + (st.complexity_hi - st.complexity_lo) * k / (st.generated - 1);
+    out.push_back(std::make_shared<const geometry::ColonModel>(
+        geometry::GenerateColon(p, "gen" + std::to_string(p.seed))));
+  }
+  return out;
+}
+
+const char* kCurveHeader =
+    "steps,stage,episodes,reward_norm,success,episode_length,progress,policy_loss,value_loss,entropy,"
+    "approx_kl,clip_fraction,grad_norm,learning_rate,steps_per_s,env_s,infer_s,learn_s\n";
+
+std::string CurveLine(const CurveRow& r) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "%lld,%d,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.1f,%.3f,%.3f,%.3f\n",
+                static_cast<long long>(r.steps), r.stage, static_cast<long long>(r.episodes), r.reward_norm,
+                r.success, r.episode_length, r.progress, r.policy_loss, r.value_loss, r.entropy, r.approx_kl,
+                r.clip_fraction, r.grad_norm, r.learning_rate, r.steps_per_s, r.env_s, r.infer_s, r.learn_s);
+  return buf;
+}
+
+std::string Duration(double s) {
+  char buf[32];
+  if (!std::isfinite(s) || s < 0) return "?";
+  std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600, static_cast<int>(s) / 60 % 60);
+  return buf;
+}
+
+}  // namespace
+
+std::vector<CurveRow> ReadCurve(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("learning curve " + path + ": cannot read it");
+  std::vector<CurveRow> rows;
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream s(line);
+    CurveRow r;
+    auto num = [&s]() {
+      std::string t;
+      s >> t;
+      return std::strtod(t.c_str(), nullptr);
+    };
+    r.steps = static_cast<int64_t>(num());
+    r.stage = static_cast<int>(num());
+    r.episodes = static_cast<int64_t>(num());
+    for (double* f : {&r.reward_norm, &r.success, &r.episode_length, &r.progress, &r.policy_loss, &r.value_loss,
+                      &r.entropy, &r.approx_kl, &r.clip_fraction, &r.grad_norm, &r.learning_rate, &r.steps_per_s,
+                      &r.env_s, &r.infer_s, &r.learn_s})
+      *f = num();
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
+           const std::function<void(const std::string&)>& on_checkpoint) {
+  TrainConfig cfg = LoadTrainConfig(opt.config_path);
+  if (opt.seed_override >= 0) cfg.ppo.seed = static_cast<uint64_t>(opt.seed_override);
+  const PpoConfig& ppo = cfg.ppo;
+  // every stage's colons load before any work starts
+  std::vector<std::vector<std::shared_ptr<const geometry::ColonModel>>> stage_colons;
+  for (const auto& st : cfg.stages) stage_colons.push_back(StageColons(st));
+
+  const fs::path out(opt.out_dir), ckpt_dir = out / "checkpoints";
+  const std::string latest = (out / "latest.txt").string(), curve_path = (out / "learning_curve.csv").string();
+  std::error_code ec;
+  fs::create_directories(ckpt_dir, ec);
+  if (ec || access(opt.out_dir.c_str(), W_OK) != 0)
+    throw Error("--out " + opt.out_dir + ": cannot create or write the folder; choose a writable place");
+  if (!opt.resume && fs::exists(latest))
+    throw Error("--out " + opt.out_dir + ": it already holds a run; continue it with --resume or choose another folder");
+
+  nn::Net net(cfg.net, ppo.learner_threads);
+  Learner learner(&net, ppo);
+  State state;
+  std::mt19937_64 learn_rng(ppo.seed * 7 + 3);
+  {
+    std::mt19937_64 collect_rng(ppo.seed * 13 + 5);
+    std::ostringstream a, b;
+    a << collect_rng;
+    b << learn_rng;
+    state.collect_rng = a.str();
+    state.learn_rng = b.str();
+  }
+  if (opt.resume) {
+    if (!fs::exists(latest))
+      throw Error("--resume: " + opt.out_dir + " has no checkpoint yet (latest.txt); start it without --resume");
+    const std::string name = ReadText(latest);
+    const std::string ckpt = (ckpt_dir / (name + ".ckpt")).string();
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(ReadText((ckpt_dir / (name + ".json")).string()));
+      state = FromJson(j);
+    } catch (const nlohmann::json::exception& e) {
+      throw Error("--resume: trainer state " + (ckpt_dir / (name + ".json")).string() + " is corrupt (" + e.what() +
+                  "); delete latest.txt to restart the run");
+    }
+    nn::LoadCheckpoint(ckpt, &net, &learner.adam());
+    std::istringstream(state.learn_rng) >> learn_rng;
+    // the curve keeps the rows the checkpoint had seen
+    std::istringstream curve(fs::exists(curve_path) ? ReadText(curve_path) : std::string());
+    std::string kept = kCurveHeader, line;
+    std::getline(curve, line);
+    for (int64_t r = 0; r < state.curve_rows && std::getline(curve, line); ++r) kept += line + "\n";
+    WriteAtomic(curve_path, kept);
+    std::fprintf(stderr, "[train] resumed %s at %lld steps (stage %d)\n", name.c_str(),
+                 static_cast<long long>(state.steps), state.stage);
+  } else {
+    net.InitParams(ppo.seed);
+    WriteAtomic((out / "config.yaml").string(), cfg.yaml);
+    WriteAtomic(curve_path, kCurveHeader);
+  }
+
+  int64_t total = 0;
+  for (const auto& st : cfg.stages) total += st.steps;
+  if (opt.max_steps > 0) total = std::min(total, opt.max_steps);
+
+  RolloutBuffer buf;
+  const int frame = cfg.env.image_size * cfg.env.image_size * 3;
+  buf.Allocate(ppo.num_envs, ppo.time_horizon, ppo.sequence_length, net.shape().num_branches, net.shape().lstm, frame);
+  std::ofstream curve(curve_path, std::ios::app);
+  const auto t_start = Clock::now();
+  const int64_t steps_at_start = state.steps;
+  const bool tty = isatty(STDERR_FILENO);
+  double last_status = -1e9;
+
+  auto save_checkpoint = [&](bool final) {
+    char name[64];
+    std::snprintf(name, sizeof name, "step_%010lld", static_cast<long long>(state.steps));
+    const std::string ckpt = (ckpt_dir / (std::string(name) + ".ckpt")).string();
+    nn::SaveCheckpoint(ckpt, net, &learner.adam());
+    std::ostringstream lr;
+    lr << learn_rng;
+    state.learn_rng = lr.str();
+    WriteAtomic((ckpt_dir / (std::string(name) + ".json")).string(), ToJson(state).dump(1) + "\n");
+    const std::string previous = fs::exists(latest) ? ReadText(latest) : "";
+    WriteAtomic(latest, name);  // the checkpoint exists only once this names it
+    if (!previous.empty() && previous != name) {
+      fs::remove(ckpt_dir / (previous + ".ckpt"), ec);
+      fs::remove(ckpt_dir / (previous + ".json"), ec);
+    }
+    if (final) nn::SaveCheckpoint((out / "policy.ckpt").string(), net, nullptr);
+    if (on_checkpoint) on_checkpoint(opt.out_dir);
+  };
+
+  for (; state.stage < static_cast<int>(cfg.stages.size()) && state.steps < total; ++state.stage, state.stage_steps = 0) {
+    const Stage& st = cfg.stages[state.stage];
+    while (state.stage_steps < st.steps && state.steps < total) {
+      // one segment: fresh episodes from here to the next checkpoint
+      env::VecEnv envs(stage_colons[state.stage], cfg.env, ppo.num_envs, ppo.env_threads,
+                       env::EpisodeSeed(ppo.seed, 7919 + state.stage, state.segment));
+      RolloutCollector collector(&envs, &net, 0);
+      collector.set_rng_state(state.collect_rng);
+      collector.Restart();
+      const int64_t segment_end = std::min({state.steps + ppo.checkpoint_every_steps,
+                                            state.steps + (st.steps - state.stage_steps), total});
+      CurveRow row;
+      std::vector<EpisodeStat> window;
+      int row_iterations = 0;
+      double env_s = 0, infer_s = 0, learn_s = 0;
+      while (state.steps < segment_end) {
+        const auto t0 = Clock::now();
+        collector.Collect(&buf);
+        const auto t1 = Clock::now();
+        ComputeGae(ppo.gamma, ppo.gae_lambda, &buf);
+        const UpdateStats us = learner.Update(buf, double(state.steps) / total, learn_rng);
+        const auto t2 = Clock::now();
+        state.steps += buf.samples();
+        state.stage_steps += buf.samples();
+        ++state.iteration;
+        env_s += std::chrono::duration<double>(t1 - t0).count();
+        learn_s += std::chrono::duration<double>(t2 - t1).count();
+        for (auto& e : collector.TakeFinished()) window.push_back(e);
+        row.policy_loss += us.loss.policy, row.value_loss += us.loss.value, row.entropy += us.loss.entropy;
+        row.approx_kl += us.loss.approx_kl, row.clip_fraction += us.loss.clip_fraction, row.grad_norm += us.grad_norm;
+        row.learning_rate = us.learning_rate;
+        if (++row_iterations < opt.rows_every_iterations && state.steps < segment_end) continue;
+
+        // one curve row per window of iterations
+        const double k = 1.0 / row_iterations;
+        row.policy_loss *= k, row.value_loss *= k, row.entropy *= k, row.approx_kl *= k;
+        row.clip_fraction *= k, row.grad_norm *= k;
+        row.steps = state.steps;
+        row.stage = state.stage;
+        state.episodes += static_cast<int64_t>(window.size());
+        row.episodes = state.episodes;
+        double rn = 0, sc = 0, len = 0, pr = 0;
+        for (const auto& e : window) {
+          rn += std::clamp(e.episode_return / std::max(1, e.length), -1.0, 1.0);
+          sc += e.success, len += e.length, pr += e.progress;
+        }
+        const double n = static_cast<double>(window.size());
+        row.reward_norm = n ? rn / n : NAN;
+        row.success = n ? sc / n : NAN;
+        row.episode_length = n ? len / n : NAN;
+        row.progress = n ? pr / n : NAN;
+        infer_s = collector.infer_seconds();
+        row.infer_s = infer_s;
+        row.env_s = env_s - infer_s;
+        row.learn_s = learn_s;
+        row.steps_per_s = (row_iterations * buf.samples()) / std::max(1e-9, env_s + learn_s);
+        curve << CurveLine(row) << std::flush;
+        ++state.curve_rows;
+
+        const double el = std::chrono::duration<double>(Clock::now() - t_start).count();
+        if (el - last_status > (tty ? 1.0 : 30.0)) {
+          last_status = el;
+          const double rate = (state.steps - steps_at_start) / std::max(el, 1e-9);
+          std::fprintf(stderr,
+                       "%s[train %s %d/%zu] steps %lld/%lld  %.0f steps/s  reward %.3f  success %.2f  "
+                       "episodes %lld  ETA %s%s",
+                       tty ? "\r" : "", st.name.c_str(), state.stage + 1, cfg.stages.size(),
+                       static_cast<long long>(state.steps), static_cast<long long>(total), rate,
+                       row.reward_norm, row.success, static_cast<long long>(state.episodes),
+                       Duration((total - state.steps) / std::max(rate, 1e-9)).c_str(), tty ? "   " : "\n");
+        }
+        row = CurveRow();
+        window.clear();
+        row_iterations = 0;
+        env_s = learn_s = 0;
+        collector.reset_infer_seconds();
+      }
+      state.collect_rng = collector.rng_state();
+      ++state.segment;
+      save_checkpoint(state.steps >= total);
+      if (stop && stop->load()) {
+        std::fprintf(stderr, "\n[train] stopped at %lld steps; continue with --resume\n",
+                     static_cast<long long>(state.steps));
+        return;
+      }
+    }
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  if (!fs::exists(out / "policy.ckpt")) save_checkpoint(true);
+}
+
+}  // namespace colonsim::rl

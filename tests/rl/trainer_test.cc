@@ -1,0 +1,142 @@
+#include "colonsim/rl/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <csignal>
+#include <cstdlib>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "colonsim/common/error.h"
+
+namespace colonsim::rl {
+namespace {
+namespace fs = std::filesystem;
+
+// a small run: 2 envs at 64 px, checkpoints every 512 steps
+const char* kConfig = R"(
+ppo:
+  num_envs: 2
+  env_threads: 2
+  time_horizon: 64
+  sequence_length: 16
+  minibatch_size: 32
+  epochs: 2
+  checkpoint_every_steps: 512
+  learner_threads: 1
+net:
+  input_size: 64
+env:
+  image_size: 64
+  horizon_steps: 200
+stages:
+  - name: C0
+    colons: C0
+    steps: 1024
+)";
+
+class TrainerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("colonsim_train_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "cfg.yaml") << kConfig;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  TrainOptions Options(const std::string& run) const {
+    TrainOptions o;
+    o.config_path = (dir_ / "cfg.yaml").string();
+    o.out_dir = (dir_ / run).string();
+    o.rows_every_iterations = 1;
+    return o;
+  }
+  fs::path dir_;
+};
+
+// runs `colonsim train` in a child process (a resume is a new process)
+int RunTrain(const std::string& args) {
+  return std::system((std::string(COLONSIM_BIN) + " train " + args + " > /dev/null 2>&1").c_str());
+}
+
+TEST_F(TrainerTest, TrainsChecksPointsAndResumesToTheSameCurve) {
+  const std::string cfg = (dir_ / "cfg.yaml").string();
+  // uninterrupted
+  ASSERT_EQ(RunTrain("--config " + cfg + " --out " + (dir_ / "a").string() + " --curve-every 1"), 0);
+  const auto a = ReadCurve((dir_ / "a" / "learning_curve.csv").string());
+  ASSERT_EQ(a.size(), 1024u / 128);
+  EXPECT_GT(a.back().episodes, 0);  // 200-step episodes ended
+  for (const auto& r : a) {
+    EXPECT_TRUE(std::isfinite(r.policy_loss));
+    EXPECT_TRUE(std::isfinite(r.value_loss));
+    EXPECT_GT(r.entropy, 0.0);
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "policy.ckpt"));
+
+  // killed (-9) as soon as the first checkpoint exists, then resumed
+  const fs::path b = dir_ / "b";
+  const pid_t child = fork();
+  if (child == 0) {
+    execl(COLONSIM_BIN, COLONSIM_BIN, "train", "--config", cfg.c_str(), "--out", b.c_str(), "--curve-every", "1", (char*)nullptr);
+    _exit(127);
+  }
+  for (int k = 0; k < 6000 && !fs::exists(b / "latest.txt"); ++k) usleep(10000);
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(fs::exists(b / "latest.txt"));
+  EXPECT_FALSE(fs::exists(b / "policy.ckpt")) << "the run finished before it was killed";
+  ASSERT_EQ(RunTrain("--config " + cfg + " --out " + b.string() + " --resume --curve-every 1"), 0);
+  const auto r = ReadCurve((b / "learning_curve.csv").string());
+  ASSERT_EQ(r.size(), a.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].steps, r[i].steps);
+    EXPECT_EQ(a[i].policy_loss, r[i].policy_loss) << "row " << i;
+    EXPECT_EQ(a[i].value_loss, r[i].value_loss) << "row " << i;
+    EXPECT_EQ(a[i].entropy, r[i].entropy) << "row " << i;
+    // NaN: no episode ended in that row
+    EXPECT_TRUE(a[i].reward_norm == r[i].reward_norm || (std::isnan(a[i].reward_norm) && std::isnan(r[i].reward_norm)))
+        << "row " << i;
+  }
+  // resuming a finished run, or starting over a run, is refused
+  EXPECT_NE(RunTrain("--config " + cfg + " --out " + b.string()), 0);
+}
+
+TEST_F(TrainerTest, BadInputFailsBeforeAnyWork) {
+  std::ofstream(dir_ / "typo.yaml") << "ppo:\n  learnin_rate: 0.1\nstages:\n  - colons: C0\n";
+  TrainOptions o = Options("typo");
+  o.config_path = (dir_ / "typo.yaml").string();
+  EXPECT_THROW(Train(o, nullptr, nullptr), colonsim::Error);
+  EXPECT_FALSE(fs::exists(dir_ / "typo"));
+
+  std::ofstream(dir_ / "nocolon.yaml") << "stages:\n  - colons: C9\n";
+  o.config_path = (dir_ / "nocolon.yaml").string();
+  EXPECT_THROW(Train(o, nullptr, nullptr), colonsim::Error);
+
+  std::ofstream(dir_ / "range.yaml") << "ppo:\n  gamma: 1.5\nstages:\n  - colons: C0\n";
+  o.config_path = (dir_ / "range.yaml").string();
+  EXPECT_THROW(Train(o, nullptr, nullptr), colonsim::Error);
+
+  // a corrupt checkpoint on --resume is refused
+  Train(Options("c"), nullptr, nullptr);
+  const std::string name = [&] {
+    std::ifstream in(dir_ / "c" / "latest.txt");
+    std::string s;
+    in >> s;
+    return s;
+  }();
+  {
+    std::fstream f(dir_ / "c" / "checkpoints" / (name + ".ckpt"), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(100);
+    f.put('\x7f');
+  }
+  TrainOptions r = Options("c");
+  r.resume = true;
+  EXPECT_THROW(Train(r, nullptr, nullptr), colonsim::Error);
+}
+
+}  // namespace
+}  // namespace colonsim::rl
