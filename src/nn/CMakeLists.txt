@@ -1,5 +1,6 @@
 colonsim_add_module(nn
-  SOURCES checkpoint.cc kernels.cc layers.cc net.cc net_config.cc optim.cc thread_pool.cc
+  SOURCES checkpoint.cc kernels.cc layers.cc net.cc net_backward.cc net_config.cc optim.cc
+          thread_pool.cc
   DEPS Eigen3::Eigen colonsim_common Threads::Threads)
 # the net splits its batch over its own threads (thread_pool.h); Eigen must not
 # spawn any, and `omp simd` needs no OpenMP runtime

@@ -9,42 +9,13 @@
 #include "colonsim/common/error.h"
 #include "colonsim/nn/kernels.h"
 #include "colonsim/nn/layers.h"
+#include "colonsim/nn/net_workspace.h"
 #include "colonsim/nn/thread_pool.h"
 
 namespace colonsim::nn {
 
-namespace {
+using namespace internal;  // NOLINT: tensor ids and split helpers
 
-// tensor ids, in ParamLayout order
-enum : int { kC1W, kC1B, kC2W, kC2B, kFcW, kFcB, kLW, kLB, kPiW, kPiB, kVW, kVB };
-
-// conv work is cut into blocks of about this many output positions, so one
-// block's im2col (and Eigen's packing of it) stays in L2 and on the stack
-constexpr int kBlockPositions = 128;
-
-template <typename V>
-void Grow(V& v, size_t n) {
-  if (v.size() < n) v.resize(n);
-}
-
-// thread t's share [lo, hi) of n items
-inline std::pair<int, int> Split(int n, int t, int nt) {
-  return {static_cast<int>(int64_t(n) * t / nt), static_cast<int>(int64_t(n) * (t + 1) / nt)};
-}
-// the same in whole 16-column units (aligned, vector-friendly column blocks)
-inline std::pair<int, int> SplitCols(int n, int t, int nt) {
-  int units = (n + 15) / 16;
-  auto [u0, u1] = Split(units, t, nt);
-  return {std::min(n, u0 * 16), std::min(n, u1 * 16)};
-}
-
-// float nets on AVX-512 run the convs with the direct kernels (nn/kernels.h)
-template <typename T>
-bool DirectConv() {
-  return std::is_same_v<T, float> && HaveDirectConvKernels();
-}
-
-}  // namespace
 
 std::vector<TensorInfo> ParamLayout(const NetConfig& c) {
   NetShape s = ComputeShape(c);
@@ -62,52 +33,6 @@ std::vector<TensorInfo> ParamLayout(const NetConfig& c) {
   }
   return t;
 }
-
-// ------------------------------- workspace ----------------------------------
-// Every buffer the forward caches and the backward uses, grown on demand and
-// reused: steady-state steps allocate nothing.
-template <typename T>
-struct NetT<T>::Workspace {
-  int B = 0, L = 0, N = 0;
-  const uint8_t* obs = nullptr;
-  std::vector<uint8_t> mask, start;        // [N]
-  std::vector<int32_t> prev;               // [N, branches]
-  std::vector<T> a1, z1;                   // [N, p1*p1*16] conv1 output (z: swish only)
-  std::vector<T> a2, z2;                   // [N, flat] conv2 output
-  std::vector<T> a3, z3;                   // [N, hidden] dense output
-  std::vector<T> gates;                    // [N, 4H] activated gates
-  std::vector<T> hp, cp, hs, cs;           // [N, H] state before / after each step
-  std::vector<T> h0, c0;                   // [B, H]
-  std::vector<T> dl, dv, dhs, da3, da2, dgates;  // backward, shaped as above
-  std::vector<T> dh_next, dc_next, dhp;    // [B, H]
-  struct Thread {
-    std::vector<T> col, dcol, da1, dw1, db1, dw2, db2;
-    std::vector<float> img;  // the sample's pixels as floats (direct conv1 kernels)
-  };
-  std::vector<Thread> th;
-
-  void Reserve(const NetShape& s, bool swish, int n, int b, int nt, bool train) {
-    const size_t A1 = size_t(s.p1) * s.p1 * kConv1Out, H = s.lstm;
-    Grow(mask, n), Grow(start, n), Grow(prev, size_t(n) * s.num_branches);
-    Grow(a1, n * A1), Grow(a2, size_t(n) * s.flat), Grow(a3, size_t(n) * s.hidden);
-    if (swish) Grow(z1, n * A1), Grow(z2, size_t(n) * s.flat), Grow(z3, size_t(n) * s.hidden);
-    Grow(gates, n * 4 * H), Grow(hp, n * H), Grow(cp, n * H), Grow(hs, n * H), Grow(cs, n * H);
-    Grow(h0, b * H), Grow(c0, b * H);
-    if (th.size() < size_t(nt)) th.resize(nt);
-    const size_t col = std::max<size_t>(size_t(kBlockPositions + s.p1) * s.k1,
-                                        size_t(kBlockPositions + s.p2) * s.k2);
-    for (auto& t : th) Grow(t.col, col), Grow(t.img, size_t(s.s0) * s.s0 * kInChannels);
-    if (!train) return;
-    Grow(dl, size_t(n) * s.act_dim), Grow(dv, n), Grow(dhs, n * H);
-    Grow(da3, size_t(n) * s.hidden), Grow(da2, size_t(n) * s.flat), Grow(dgates, n * 4 * H);
-    Grow(dh_next, b * H), Grow(dc_next, b * H), Grow(dhp, b * H);
-    for (auto& t : th) {
-      Grow(t.dcol, col), Grow(t.da1, A1);
-      Grow(t.dw1, size_t(s.k1) * kConv1Out), Grow(t.db1, kConv1Out);
-      Grow(t.dw2, size_t(s.k2) * kConv2Out), Grow(t.db2, kConv2Out);
-    }
-  }
-};
 
 // --------------------------------- setup ------------------------------------
 
@@ -250,13 +175,15 @@ void NetT<T>::Encode(Workspace& ws, int N) {
   const size_t A0 = size_t(s.s0) * s.s0 * kInChannels, A1 = size_t(s.p1) * s.p1 * kConv1Out;
   const int H4 = 4 * s.lstm;
   // output rows y0..y1 of sample n, on thread t
-  auto conv1 = [&](int t, int n, int y0, int y1) {
+  // (convert: the float pixels of these rows are not in the thread's img yet)
+  auto conv1 = [&](int t, int n, int y0, int y1, bool convert) {
     const size_t o = n * A1 + size_t(y0) * s.p1 * kConv1Out;
     if constexpr (std::is_same_v<T, float>) {
       if (DirectConv<T>()) {
         float* img = ws.th[t].img.data();
-        PixelsToFloat(ws.obs + n * A0, s.s0, y0 * kConv1Stride, (y1 - 1) * kConv1Stride + kConv1K,
-                      img);
+        if (convert)
+          PixelsToFloat(ws.obs + n * A0, s.s0, y0 * kConv1Stride,
+                        (y1 - 1) * kConv1Stride + kConv1K, img);
         Conv1ForwardDirect(img, s.s0, s.p1, P(kC1W), P(kC1B), y0, y1, &ws.a1[o]);
         BiasActForward<T>(act, (y1 - y0) * s.p1, kConv1Out, nullptr, &ws.a1[o],
                           sw ? &ws.z1[o] : nullptr);
@@ -290,14 +217,16 @@ void NetT<T>::Encode(Workspace& ws, int N) {
     if (N >= nt) {  // whole samples per thread: conv2 reads only this thread's conv1
       auto [n0, n1] = Split(N, t, nt);
       for (int n = n0; n < n1; ++n) {
-        for (int y0 = 0; y0 < s.p1; y0 += r1) conv1(t, n, y0, std::min(s.p1, y0 + r1));
+        if (DirectConv<T>()) PixelsToFloat(ws.obs + n * A0, s.s0, 0, s.s0, ws.th[t].img.data());
+        for (int y0 = 0; y0 < s.p1; y0 += r1)
+          conv1(t, n, y0, std::min(s.p1, y0 + r1), !DirectConv<T>());
         for (int y0 = 0; y0 < s.p2; y0 += r2) conv2(t, n, y0, std::min(s.p2, y0 + r2));
       }
     } else {  // fewer samples than threads: split rows, sync between the layers
       auto [lo1, hi1] = Split(N * nb1, t, nt);
       for (int task = lo1; task < hi1; ++task) {
         const int n = task / nb1, y0 = (task % nb1) * r1;
-        conv1(t, n, y0, std::min(s.p1, y0 + r1));
+        conv1(t, n, y0, std::min(s.p1, y0 + r1), true);
       }
       pool_->Barrier();
       auto [lo2, hi2] = Split(N * nb2, t, nt);
@@ -376,157 +305,6 @@ void NetT<T>::Recur(Workspace& ws) {
         std::memcpy(&ws.cs[n * H], &ws.cp[n * H], sizeof(T) * H);
       }
     }
-  }
-}
-
-// -------------------------------- backward ----------------------------------
-
-template <typename T>
-void NetT<T>::TrainBackward(const T* dlogits, const T* dvalue) {
-  Workspace& ws = *train_ws_;
-  if (ws.N == 0) throw Error("nn: TrainBackward needs a TrainForward first");
-  const NetShape& s = shape_;
-  const int N = ws.N, B = ws.B, L = ws.L, H = s.lstm, H4 = 4 * H, A = s.act_dim;
-  // heads, padded steps masked out
-  for (int n = 0; n < N; ++n) {
-    const T m = ws.mask[n] ? T(1) : T(0);
-    for (int j = 0; j < A; ++j) ws.dl[size_t(n) * A + j] = m * dlogits[size_t(n) * A + j];
-    ws.dv[n] = m * dvalue[n];
-  }
-  CMapR<T> dl(ws.dl.data(), N, A), hs(ws.hs.data(), N, H);
-  Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, 1>> dv(ws.dv.data(), N);
-  MapR<T>(G(kPiW), H, A).noalias() += hs.transpose() * dl;
-  Eigen::Map<Eigen::Matrix<T, 1, Eigen::Dynamic>>(G(kPiB), A) += dl.colwise().sum();
-  Eigen::Map<Eigen::Matrix<T, Eigen::Dynamic, 1>>(G(kVW), H).noalias() += hs.transpose() * dv;
-  *G(kVB) += dv.sum();
-  MapR<T> dhs(ws.dhs.data(), N, H);
-  dhs.noalias() = dl * CMapR<T>(P(kPiW), H, A).transpose();
-  dhs.noalias() += dv * Eigen::Map<const Eigen::Matrix<T, 1, Eigen::Dynamic>>(P(kVW), H);
-
-  // LSTM through time, last step first; dh_next/dc_next carry dLoss/d state
-  std::fill_n(ws.dh_next.begin(), size_t(B) * H, T(0));
-  std::fill_n(ws.dc_next.begin(), size_t(B) * H, T(0));
-  CMapR<T> wh(P(kLW) + size_t(s.lstm_in) * H4, H, H4);
-  for (int t = L - 1; t >= 0; --t) {
-    for (int b = 0; b < B; ++b) {
-      const size_t n = size_t(b) * L + t;
-      T* dh = &ws.dh_next[size_t(b) * H];
-      for (int j = 0; j < H; ++j) dh[j] += ws.dhs[n * H + j];
-      if (ws.mask[n]) {
-        LstmCellBackward<T>(1, H, &ws.gates[n * H4], &ws.cp[n * H], &ws.cs[n * H], dh,
-                            &ws.dc_next[size_t(b) * H], &ws.dgates[n * H4]);
-      } else {
-        std::fill_n(&ws.dgates[n * H4], H4, T(0));
-      }
-    }
-    MapR<T>(ws.dhp.data(), B, H).noalias() =
-        CMapRS<T>(&ws.dgates[size_t(t) * H4], B, H4, Eigen::OuterStride<>(L * H4)) *
-        wh.transpose();
-    for (int b = 0; b < B; ++b) {
-      const size_t n = size_t(b) * L + t;
-      T* dh = &ws.dh_next[size_t(b) * H];
-      if (ws.mask[n]) std::memcpy(dh, &ws.dhp[size_t(b) * H], sizeof(T) * H);
-      if (ws.start[n]) {  // the reset state is a constant: the gradient stops
-        std::fill_n(dh, H, T(0));
-        std::fill_n(&ws.dc_next[size_t(b) * H], H, T(0));
-      }
-    }
-  }
-  // LSTM parameters: dense input rows, one-hot rows, recurrent rows, bias
-  CMapR<T> dg(ws.dgates.data(), N, H4);
-  LinearBackward<T>(N, s.hidden, H4, 0, s.hidden, ws.a3.data(), P(kLW), ws.dgates.data(),
-                    G(kLW), ws.da3.data());
-  LinearBackward<T>(N, H, H4, 0, H, ws.hp.data(), P(kLW) + size_t(s.lstm_in) * H4,
-                    ws.dgates.data(), G(kLW) + size_t(s.lstm_in) * H4, nullptr);
-  Eigen::Map<Eigen::Matrix<T, 1, Eigen::Dynamic>>(G(kLB), H4) += dg.colwise().sum();
-  if (config_.use_prev_action) {
-    for (int n = 0; n < N; ++n) {
-      for (int br = 0, off = 0; br < s.num_branches; off += config_.branches[br++]) {
-        const int a = ws.prev[n * s.num_branches + br];
-        if (a < 0) continue;
-        T* gw = G(kLW) + size_t(s.hidden + off + a) * H4;
-        for (int j = 0; j < H4; ++j) gw[j] += ws.dgates[size_t(n) * H4 + j];
-      }
-    }
-  }
-  BackwardEncoder(ws);
-}
-
-// dense -> conv2 -> conv1 backward; conv weight gradients per thread, summed
-template <typename T>
-void NetT<T>::BackwardEncoder(Workspace& ws) {
-  const NetShape& s = shape_;
-  const Activation act = config_.activation;
-  const bool sw = act == Activation::kSwish;
-  const int N = ws.N;
-  const ConvGeom g1{s.s0, kInChannels, kConv1K, kConv1Stride, s.p1};
-  const ConvGeom g2{s.p1, kConv1Out, kConv2K, kConv2Stride, s.p2};
-  const int r1 = std::max(1, kBlockPositions / s.p1), r2 = std::max(1, kBlockPositions / s.p2);
-  const size_t A0 = size_t(s.s0) * s.s0 * kInChannels, A1 = size_t(s.p1) * s.p1 * kConv1Out;
-  // dense: dz3 = da3 * act'(.), then the bias gradient
-  ActBackward<T>(act, N * s.hidden, ws.a3.data(), sw ? ws.z3.data() : nullptr, ws.da3.data());
-  Eigen::Map<Eigen::Matrix<T, 1, Eigen::Dynamic>>(G(kFcB), s.hidden) +=
-      CMapR<T>(ws.da3.data(), N, s.hidden).colwise().sum();
-  const int nt = pool_->size();
-  pool_->Run([&](int t) {
-    auto [k0, k1] = SplitCols(s.flat, t, nt);
-    LinearBackward<T>(N, s.flat, s.hidden, k0, k1, ws.a2.data(), P(kFcW), ws.da3.data(),
-                      G(kFcW), ws.da2.data());
-    auto& th = ws.th[t];
-    T *dw1 = G(kC1W), *db1 = G(kC1B), *dw2 = G(kC2W), *db2 = G(kC2B);
-    if (t > 0) {  // thread 0 adds straight into grads, the others into their own
-      dw1 = th.dw1.data(), db1 = th.db1.data(), dw2 = th.dw2.data(), db2 = th.db2.data();
-      std::fill_n(dw1, s.k1 * kConv1Out, T(0)), std::fill_n(db1, kConv1Out, T(0));
-      std::fill_n(dw2, s.k2 * kConv2Out, T(0)), std::fill_n(db2, kConv2Out, T(0));
-    }
-    pool_->Barrier();
-    auto [n0, n1] = Split(N, t, nt);
-    for (int n = n0; n < n1; ++n) {
-      if (!ws.mask[n]) continue;  // padding: no gradient reaches the encoder
-      T* dz2 = &ws.da2[size_t(n) * s.flat];
-      ActBackward<T>(act, s.flat, &ws.a2[size_t(n) * s.flat],
-                     sw ? &ws.z2[size_t(n) * s.flat] : nullptr, dz2);
-      T* da1 = th.da1.data();
-      std::fill_n(da1, A1, T(0));
-      const bool direct = DirectConv<T>();
-      if constexpr (std::is_same_v<T, float>) {
-        if (direct) Conv2BackwardWeightsDirect(&ws.a1[n * A1], s.p1, s.p2, dz2, dw2, db2);
-      }
-      for (int y0 = 0; y0 < s.p2; y0 += r2) {
-        const int y1 = std::min(s.p2, y0 + r2), rows = (y1 - y0) * s.p2;
-        const T* dz = dz2 + size_t(y0) * s.p2 * kConv2Out;
-        if (direct) {  // only the input gradient is left: dcol = dz w^T
-          MapR<T>(th.dcol.data(), rows, s.k2).noalias() =
-              CMapR<T>(dz, rows, kConv2Out) * CMapR<T>(P(kC2W), s.k2, kConv2Out).transpose();
-        } else {
-          Im2Col<T, T>(g2, &ws.a1[n * A1], T(1), y0, y1, th.col.data());
-          ConvBackward<T>(rows, s.k2, kConv2Out, th.col.data(), P(kC2W), dz, dw2, db2,
-                          th.dcol.data());
-        }
-        Col2ImAdd<T>(g2, th.dcol.data(), y0, y1, da1);
-      }
-      ActBackward<T>(act, A1, &ws.a1[n * A1], sw ? &ws.z1[n * A1] : nullptr, da1);
-      if constexpr (std::is_same_v<T, float>) {
-        if (DirectConv<T>()) {  // conv1: weights only, the image needs no gradient
-          PixelsToFloat(ws.obs + n * A0, s.s0, 0, s.s0, th.img.data());
-          Conv1BackwardWeightsDirect(th.img.data(), s.s0, s.p1, da1, 0, s.p1, dw1, db1);
-          continue;
-        }
-      }
-      for (int y0 = 0; y0 < s.p1; y0 += r1) {  // conv1: weights only, the image needs none
-        const int y1 = std::min(s.p1, y0 + r1);
-        Im2Col<uint8_t, T>(g1, ws.obs + n * A0, T(1) / T(255), y0, y1, th.col.data());
-        ConvBackward<T>((y1 - y0) * s.p1, s.k1, kConv1Out, th.col.data(), P(kC1W),
-                        da1 + size_t(y0) * s.p1 * kConv1Out, dw1, db1, nullptr);
-      }
-    }
-  });
-  for (int t = 1; t < nt; ++t) {
-    auto add = [](T* dst, const std::vector<T>& src, size_t n) {
-      for (size_t i = 0; i < n; ++i) dst[i] += src[i];
-    };
-    add(G(kC1W), ws.th[t].dw1, size_t(s.k1) * kConv1Out), add(G(kC1B), ws.th[t].db1, kConv1Out);
-    add(G(kC2W), ws.th[t].dw2, size_t(s.k2) * kConv2Out), add(G(kC2B), ws.th[t].db2, kConv2Out);
   }
 }
 
