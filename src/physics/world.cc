@@ -136,7 +136,7 @@ void World::Impl::ApplyDrive(const TipCommand& cmd, double h) {
   const double wr = d.rotation_bandwidth_rad_s, kr = wr * wr, cr = 2 * wr;
   const Eigen::Vector3d w_cmd(cmd.pitch_rad_s, cmd.yaw_rad_s, cmd.roll_rad_s);
   const Eigen::Vector3d w_body = r.transpose() * s.angular_velocity;
-  const double t_max = d.max_torque_n_mm * kNewton * 1000.0;  // N mm -> kg mm^2 / s^2
+  const double t_max = d.max_torque_n_mm * kNewton;  // N mm -> kg mm^2 / s^2
   const double drag_keep = std::exp(-cfg.capsule.angular_drag * h);
   Eigen::Vector3d torque_body;
   Eigen::Vector3d lead_body = r.transpose() * lead_rad;
@@ -215,9 +215,27 @@ bool World::Impl::GuardLumen() {
       break;
     }
   }
+  // wedged: the wall is past the perforation limit and the capsule's centre
+  // lies beyond the rest wall, inside a tent of its own making; the tent's
+  // neck then squeezes it deeper and it tumbles there, so a perforation
+  // event starts with the capsule put back in the lumen
+  if (!outside && MaxDisplacement() > cfg.guard.perforation_mm &&
+      pc.distance_mm > model.RestRadiusAt(pc.arc_mm)) {
+    outside = true;
+  }
   if (!outside) return false;
   Recover(s);
   return true;
+}
+
+double World::Impl::MaxDisplacement() const {
+  double best2 = 0;
+  for (int l : dynamic_local) {
+    const int g = patch_nodes[l];
+    best2 = std::max(best2, (pos[g] - wall.rest_mm[g]).squaredNorm());
+  }
+  for (int g : relaxing) best2 = std::max(best2, (pos[g] - wall.rest_mm[g]).squaredNorm());
+  return std::sqrt(best2);
 }
 
 void World::Impl::Recover(const CapsuleState& s) {

@@ -64,6 +64,8 @@ struct World::Impl {
   bool GuardLumen();
   void Recover(const CapsuleState& s);
   void MeasureWall(bool through_wall);
+  // largest node displacement from rest, patch and relaxing nodes
+  double MaxDisplacement() const;
 
   const geometry::ColonModel& model;
   WorldConfig cfg;
