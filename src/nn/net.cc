@@ -213,37 +213,38 @@ void NetT<T>::Encode(Workspace& ws, int N) {
   // few syncs: a busy machine can deschedule a thread for a whole time slice
   const bool split_gates = N >= 8;
   const int nt = pool_->size();
+  // column chunks of the dense products: one per thread alone, else small
+  // enough to be shared out dynamically
+  const int fc_chunk = nt == 1 ? s.hidden : 32, gate_chunk = nt == 1 ? H4 : 128;
+  ws.ResetTasks();
   pool_->Run([&](int t) {
-    if (N >= nt) {  // whole samples per thread: conv2 reads only this thread's conv1
-      auto [n0, n1] = Split(N, t, nt);
-      for (int n = n0; n < n1; ++n) {
+    if (N >= nt) {  // whole samples: conv2 reads the conv1 rows this thread just wrote
+      for (int n; (n = ws.tasks[0].Claim()) < N;) {
         if (DirectConv<T>()) PixelsToFloat(ws.obs + n * A0, s.s0, 0, s.s0, ws.th[t].img.data());
         for (int y0 = 0; y0 < s.p1; y0 += r1)
           conv1(t, n, y0, std::min(s.p1, y0 + r1), !DirectConv<T>());
         for (int y0 = 0; y0 < s.p2; y0 += r2) conv2(t, n, y0, std::min(s.p2, y0 + r2));
       }
-    } else {  // fewer samples than threads: split rows, sync between the layers
-      auto [lo1, hi1] = Split(N * nb1, t, nt);
-      for (int task = lo1; task < hi1; ++task) {
+    } else {  // fewer samples than threads: share rows, sync between the layers
+      for (int task; (task = ws.tasks[0].Claim()) < N * nb1;) {
         const int n = task / nb1, y0 = (task % nb1) * r1;
         conv1(t, n, y0, std::min(s.p1, y0 + r1), true);
       }
       pool_->Barrier();
-      auto [lo2, hi2] = Split(N * nb2, t, nt);
-      for (int task = lo2; task < hi2; ++task) {
+      for (int task; (task = ws.tasks[1].Claim()) < N * nb2;) {
         const int n = task / nb2, y0 = (task % nb2) * r2;
         conv2(t, n, y0, std::min(s.p2, y0 + r2));
       }
     }
     pool_->Barrier();
-    auto [c0, c1] = SplitCols(s.hidden, t, nt);
-    LinearForward<T>(act, N, s.flat, s.hidden, c0, c1, ws.a2.data(), P(kFcW), P(kFcB),
-                     ws.a3.data(), sw ? ws.z3.data() : nullptr);
+    for (int c0; (c0 = ws.tasks[2].Claim() * fc_chunk) < s.hidden;)
+      LinearForward<T>(act, N, s.flat, s.hidden, c0, std::min(s.hidden, c0 + fc_chunk),
+                       ws.a2.data(), P(kFcW), P(kFcB), ws.a3.data(), sw ? ws.z3.data() : nullptr);
     if (split_gates) {
       pool_->Barrier();
-      auto [g0, g1c] = SplitCols(H4, t, nt);
-      LinearForward<T>(Activation::kIdentity, N, s.hidden, H4, g0, g1c, ws.a3.data(), P(kLW),
-                       P(kLB), ws.gates.data(), nullptr);
+      for (int g0; (g0 = ws.tasks[3].Claim() * gate_chunk) < H4;)
+        LinearForward<T>(Activation::kIdentity, N, s.hidden, H4, g0, std::min(H4, g0 + gate_chunk),
+                         ws.a3.data(), P(kLW), P(kLB), ws.gates.data(), nullptr);
     }
   });
   if (!split_gates)

@@ -103,10 +103,12 @@ void NetT<T>::BackwardEncoder(Workspace& ws) {
   Eigen::Map<Eigen::Matrix<T, 1, Eigen::Dynamic>>(G(kFcB), s.hidden) +=
       CMapR<T>(ws.da3.data(), N, s.hidden).colwise().sum();
   const int nt = pool_->size();
+  const int k_chunk = nt == 1 ? s.flat : (s.flat / 4 + 15) / 16 * 16;  // dense rows per task
+  ws.ResetTasks();
   pool_->Run([&](int t) {
-    auto [k0, k1] = SplitCols(s.flat, t, nt);
-    LinearBackward<T>(N, s.flat, s.hidden, k0, k1, ws.a2.data(), P(kFcW), ws.da3.data(),
-                      G(kFcW), ws.da2.data());
+    for (int k0; (k0 = ws.tasks[0].Claim() * k_chunk) < s.flat;)
+      LinearBackward<T>(N, s.flat, s.hidden, k0, std::min(s.flat, k0 + k_chunk), ws.a2.data(),
+                        P(kFcW), ws.da3.data(), G(kFcW), ws.da2.data());
     auto& th = ws.th[t];
     T *dw1 = G(kC1W), *db1 = G(kC1B), *dw2 = G(kC2W), *db2 = G(kC2B);
     if (t > 0) {  // thread 0 adds straight into grads, the others into their own
@@ -115,8 +117,7 @@ void NetT<T>::BackwardEncoder(Workspace& ws) {
       std::fill_n(dw2, s.k2 * kConv2Out, T(0)), std::fill_n(db2, kConv2Out, T(0));
     }
     pool_->Barrier();
-    auto [n0, n1] = Split(N, t, nt);
-    for (int n = n0; n < n1; ++n) {
+    for (int n; (n = ws.tasks[1].Claim()) < N;) {
       if (!ws.mask[n]) continue;  // padding: no gradient reaches the encoder
       T* dz2 = &ws.da2[size_t(n) * s.flat];
       ActBackward<T>(act, s.flat, &ws.a2[size_t(n) * s.flat],

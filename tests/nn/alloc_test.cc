@@ -50,7 +50,7 @@ TEST(NnAllocTest, SteadyStateStepsDoNotAllocate) {
     train();
     const long before = g_mallocs.load();
     train();
-    EXPECT_LE(g_mallocs.load() - before, 4 * threads) << "training step, threads=" << threads;
+    EXPECT_LE(g_mallocs.load() - before, 12) << "training step, threads=" << threads;
   }
 }
 

@@ -4,6 +4,7 @@
 #define COLONSIM_NN_NET_WORKSPACE_H_
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <type_traits>
 #include <utility>
@@ -45,6 +46,15 @@ bool DirectConv() {
   return std::is_same_v<T, float> && HaveDirectConvKernels();
 }
 
+// Hands out items 0..n-1 to whichever thread asks first, so a thread the OS
+// parks mid-step (a busy machine) holds back only the item it has, not a
+// fixed half of the batch.
+struct TaskCounter {
+  std::atomic<int> next{0};
+  void Reset() { next.store(0, std::memory_order_relaxed); }
+  int Claim() { return next.fetch_add(1, std::memory_order_relaxed); }
+};
+
 }  // namespace internal
 
 // ------------------------------- workspace ----------------------------------
@@ -69,6 +79,10 @@ struct NetT<T>::Workspace {
     std::vector<float> img;  // the sample's pixels as floats (direct conv1 kernels)
   };
   std::vector<Thread> th;
+  internal::TaskCounter tasks[4];  // one per parallel phase of a Run
+  void ResetTasks() {
+    for (auto& c : tasks) c.Reset();
+  }
 
   void Reserve(const NetShape& s, bool swish, int n, int b, int nt, bool train) {
     const size_t A1 = size_t(s.p1) * s.p1 * kConv1Out, H = s.lstm;
