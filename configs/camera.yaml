@@ -6,7 +6,7 @@ light_ref_mm: 25.0       # mm, distance at which a wall facing the tip is lit at
 light_gain: 1.0          # -, exposure multiplier (auto-exposure is not modelled)
 ambient: 0.01            # -, inter-reflected light relative to the tip light (also falls off), keeps grazing walls faintly visible
 specular: 0.50           # -, strength of the wet-mucosa highlight (co-located light and lens)
-display_curve: 0.5       # -, output curve: 0 linear (far lumen very dark), 1 gamma 2 (sqrt, flatter); ours, tuned by eye
+display_curve: 0.2       # -, output curve: 0 linear (far lumen very dark), 1 gamma 2 (sqrt, flatter); ours: 0.2 detects 47/50 centreline views of C0, C2 (0.5: 44)
 highlight_knee: 0.7      # -, linear level above which brightness is compressed softly instead of clipped (no auto-exposure)
 shininess: 60.0          # -, highlight sharpness (Schlick's approximation of a Blinn-Phong exponent)
 mucosa_r: 0.85           # -, mucosa albedo red; pink-red as in Kvasir frames (the authors' texture source)

@@ -1,5 +1,6 @@
 // colonsim render --colon C1 --at 0.3 --size 1024 --out frame.png [--overlay]
 #include <cstdio>
+#include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -7,6 +8,7 @@
 #include "colonsim/app/video.h"
 #include "colonsim/common/error.h"
 #include "colonsim/geometry/io.h"
+#include "colonsim/metrics/report.h"
 #include "colonsim/render/renderer.h"
 #include "colonsim/render/view.h"
 #include "colonsim/vision/lumen.h"
@@ -19,6 +21,8 @@ void AddRenderCommand(CLI::App& app) {
     double at = 0.3;
     int size = 1024;
     bool overlay = false;
+    std::string trajectory;
+    int row = -1;
   };
   auto a = std::make_shared<Args>();
   auto* r = app.add_subcommand("render", "Draw the camera's view from a point along the centreline");
@@ -31,6 +35,8 @@ void AddRenderCommand(CLI::App& app) {
   r->add_option("--out", a->out, "PNG file")->capture_default_str();
   r->add_option("--config", a->config, "YAML config with camera and lumen sections");
   r->add_flag("--overlay", a->overlay, "draw the detected lumen and LD over the view");
+  r->add_option("--trajectory", a->trajectory, "take the pose from an eval trajectory CSV (with --row)");
+  r->add_option("--row", a->row, "step of --trajectory (0 = first)");
   r->callback([a] {
     const auto model = geometry::LoadNamedColon(a->colon, a->centerline);
     const Config root = a->config.empty() ? Config() : Config::LoadFile(a->config);
@@ -38,12 +44,29 @@ void AddRenderCommand(CLI::App& app) {
     const auto lumen_config = vision::LumenConfigFromYaml(root.Section("lumen"));
     root.CheckAllUsed();
     render::Renderer renderer(model.mesh, model.vertex_arc_mm, a->size, a->size, camera);
-    const double arc = a->at * model.centerline.length_mm();
-    const Image& img = renderer.Render(render::CenterlineView(model.centerline, arc), arc);
+    double arc = a->at * model.centerline.length_mm();
+    geometry::Pose pose = render::CenterlineView(model.centerline, arc);
+    if (!a->trajectory.empty()) {
+      // the rest wall, seen from where the tip was at that step
+      const auto steps = metrics::ReadTrajectoryCsv(a->trajectory);
+      if (a->row < 0 || a->row >= static_cast<int>(steps.size()))
+        throw Error("render --row " + std::to_string(a->row) + ": " + a->trajectory + " has rows 0.." +
+                    std::to_string(steps.size() - 1));
+      pose.position_mm = steps[a->row].tip_mm;
+      pose.orientation = steps[a->row].tip_orientation;
+      arc = model.centerline.Project(pose.position_mm).arc_mm;
+    }
+    const Image& img = renderer.Render(pose, arc);
     // the detector sees what the agent sees: the view at 128 px
     render::Renderer small(model.mesh, model.vertex_arc_mm, 128, 128, camera);
     vision::LumenDetector detector(lumen_config);
-    const vision::Lumen lumen = detector.Detect(small.Render(render::CenterlineView(model.centerline, arc), arc));
+    const Image& small_img = small.Render(pose, arc);
+    const vision::Lumen lumen = detector.Detect(small_img);
+    if (std::getenv("COLONSIM_DUMP128")) {
+      cv::Mat rgb(128, 128, CV_8UC3, const_cast<uint8_t*>(small_img.rgb.data())), bgr;
+      cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+      cv::imwrite(std::getenv("COLONSIM_DUMP128"), bgr);
+    }
     if (a->overlay) {
       WriteOverlayPng(a->out, img, lumen, 128, model.name + " at " + std::to_string(a->at).substr(0, 4));
     } else {
@@ -51,8 +74,9 @@ void AddRenderCommand(CLI::App& app) {
       cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
       if (!cv::imwrite(a->out, bgr)) throw Error("render --out " + a->out + ": cannot write it (is the folder writable?)");
     }
-    std::printf("out: %s\nlumen_detected: %s\nld: %.3f\n", a->out.c_str(), lumen.detected ? "true" : "false",
-                lumen.ld);
+    std::printf("out: %s\nlumen_detected: %s\nld: %.3f\narea_px: %.0f\nmean_grey: %.1f\nthreshold: %.1f\n",
+                a->out.c_str(), lumen.detected ? "true" : "false", lumen.ld, lumen.area_px, lumen.mean_grey,
+                lumen.threshold);
   });
 }
 

@@ -74,7 +74,7 @@ TEST(Renderer, LookingDownTheLumenTheDarkestSpotIsCentral) {
   EXPECT_LT(dark, 20.0);
   // the near wall at the rim is lit: pink, red above green above blue
   const uint8_t* rim = im.Pixel(64, 110);
-  EXPECT_GT(rim[0], 60);
+  EXPECT_GT(rim[0], 40);  // well above the lumen's 20
   EXPECT_GT(rim[0], rim[1]);
   EXPECT_GE(rim[1], rim[2]);
 }

@@ -18,7 +18,7 @@ struct CameraConfig {
   double ambient = 0.01;           // light reaching every surface, relative to the tip light
   double specular = 0.50;          // strength of the wet-mucosa highlight
   double shininess = 60.0;         // Blinn-Phong exponent of the highlight
-  double display_curve = 0.5;      // 0 = linear output (steep falloff), 1 = gamma 2 (sqrt)
+  double display_curve = 0.2;      // 0 = linear output (steep falloff), 1 = gamma 2 (sqrt)
   double highlight_knee = 0.7;     // linear level above which brightness is compressed, not clipped
   // ---------------------------------- mucosa ---------------------------------
   double mucosa_r = 0.85, mucosa_g = 0.25, mucosa_b = 0.17;  // base albedo, linear RGB
