@@ -200,9 +200,33 @@ void World::Impl::ResolveContacts(bool transfer) {
       // how far the contact point must move along the normal to clear the capsule
       double push;
       if (pierced) {
-        const double depth = std::max((p0 - contact_point).dot(normal),
-                                      (p1 - contact_point).dot(normal));
-        push = r + std::max(0.0, depth);
+        // along the face normal the whole plane must clear the capsule: up to
+        // r + 22 mm when the wall runs along the axis (a narrow, curved lumen
+        // where the capsule's axis grazes the wall); moving the small triangle
+        // straight away from the axis needs only r + its radial extent, so
+        // take the shorter of the two
+        auto plane_push = [&](const Vector3d& n) {
+          return r + std::max({0.0, (p0 - contact_point).dot(n), (p1 - contact_point).dot(n)});
+        };
+        push = plane_push(normal);
+        // placed across a fold (a narrow CT lumen; no history to keep a side):
+        // out past whichever cap is nearer
+        if (!use_history && plane_push(-normal) < push) {
+          normal = -normal;
+          push = plane_push(normal);
+        }
+        Vector3d radial = normal - normal.dot(u) * u;
+        if (radial.norm() > 1e-3) {
+          radial.normalize();
+          const double lowest =
+              std::min({(a - s.center).dot(radial), (b - s.center).dot(radial),
+                        (c - s.center).dot(radial)});
+          const double push_radial = r - lowest;
+          if (push_radial < push) {
+            push = push_radial;
+            normal = radial;
+          }
+        }
       } else {
         push = r - (contact_point - on_axis).dot(normal);
       }
