@@ -2,6 +2,14 @@
 // LSTM -> (logits per action branch, value). Hand-written forward and
 // backward, all parameters in one flat buffer, gradients in a matching one.
 // T is float for the product and double for the gradient checks.
+//
+// A training step, as bench_nn times it:
+//   net.TrainForward(batch, logits, value);          // caches for the backward
+//   /* loss -> dlogits, dvalue */
+//   net.TrainBackward(dlogits, dvalue);              // grads() += dLoss/dparams
+//   float norm = GradNorm(net.grads(), net.buffer_size());
+//   adam.Step(net.params(), net.grads(), lr, net.num_threads(),
+//             ClipScale(norm, max_norm), /*zero_grads=*/true);  // clip + step + clear
 #ifndef COLONSIM_NN_NET_H_
 #define COLONSIM_NN_NET_H_
 
