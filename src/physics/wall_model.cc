@@ -25,6 +25,13 @@ double AnchorIndicator(const geometry::ColonModel& model, double arc_mm) {
   return value;
 }
 
+std::vector<int> SortedByArc(const std::vector<double>& arc) {
+  std::vector<int> order(arc.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return arc[a] < arc[b]; });
+  return order;
+}
+
 }  // namespace
 
 double AnchorWeight(const geometry::ColonModel& model, double arc_mm, double blend_mm) {
@@ -61,6 +68,21 @@ WallModel BuildWallModel(const geometry::ColonModel& model, const WallSpec& spec
   for (int i = 0; i < n; ++i) {
     w.rest_mm[i] = mesh.vertices_mm[i].cast<double>();
     w.arc_mm[i] = model.vertex_arc_mm[i];
+  }
+  // a segmented CT colon is collapsed (not insufflated): in places the wall
+  // lies closer to the centreline than the capsule's radius, so the capsule
+  // would start wedged and be squeezed out. Rest positions are opened
+  // radially to open_radius_mm; a wide (generated) colon is left unchanged.
+  if (spec.open_radius_mm > 0) {
+    int hint = 0;
+    for (int k : SortedByArc(w.arc_mm)) {
+      const geometry::CenterlineProjection pc =
+          model.centerline.ProjectNear(w.rest_mm[k], hint, 60);
+      hint = pc.segment;
+      const Eigen::Vector3d off = w.rest_mm[k] - pc.point_mm;
+      const double d = off.norm();
+      if (d < spec.open_radius_mm && d > 1e-6) w.rest_mm[k] = pc.point_mm + off * (spec.open_radius_mm / d);
+    }
   }
 
   // lumped mass: a third of each adjacent triangle's area
@@ -106,10 +128,7 @@ WallModel BuildWallModel(const geometry::ColonModel& model, const WallSpec& spec
     w.omega2[i] = support * anchor / density_kg_mm2;
   }
 
-  w.by_arc.resize(n);
-  std::iota(w.by_arc.begin(), w.by_arc.end(), 0);
-  std::stable_sort(w.by_arc.begin(), w.by_arc.end(),
-                   [&](int a, int b) { return w.arc_mm[a] < w.arc_mm[b]; });
+  w.by_arc = SortedByArc(w.arc_mm);
   w.sorted_arc_mm.resize(n);
   for (int k = 0; k < n; ++k) w.sorted_arc_mm[k] = w.arc_mm[w.by_arc[k]];
   return w;

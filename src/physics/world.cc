@@ -29,7 +29,8 @@ World::Impl::Impl(const geometry::ColonModel& m, const WorldConfig& c)
   const int n = wall.size();
   pos = wall.rest_mm;
   vel.assign(n, Eigen::Vector3d::Zero());
-  surface = model.mesh.vertices_mm;
+  surface.resize(n);
+  for (int i = 0; i < n; ++i) surface[i] = wall.rest_mm[i].cast<float>();
   role.assign(n, NodeRole::kOutside);
   local.assign(n, -1);
   relaxing_flag.assign(n, 0);
@@ -313,7 +314,7 @@ void World::Reset(const geometry::Pose& tip) {
   w.patch_triangles.clear();
   w.pos = w.wall.rest_mm;
   std::fill(w.vel.begin(), w.vel.end(), Eigen::Vector3d::Zero());
-  w.surface = w.model.mesh.vertices_mm;
+  for (int i = 0; i < w.wall.size(); ++i) w.surface[i] = w.wall.rest_mm[i].cast<float>();
   std::fill(w.role.begin(), w.role.end(), NodeRole::kOutside);
   std::fill(w.local.begin(), w.local.end(), -1);
   std::fill(w.relaxing_flag.begin(), w.relaxing_flag.end(), 0);

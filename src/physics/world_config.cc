@@ -48,6 +48,7 @@ WorldConfig FromConfig(const Config& config) {
   wa.relax_time_s = l.GetDouble("relax_time_s", wa.relax_time_s, 1e-3, 10);
   wa.margin_mm = l.GetDouble("margin_mm", wa.margin_mm, 0.01, 10);
   wa.sdf_voxel_mm = l.GetDouble("sdf_voxel_mm", wa.sdf_voxel_mm, 0.1, 100);
+  wa.open_radius_mm = l.GetDouble("open_radius_mm", wa.open_radius_mm, 0, 50);
 
   const Config g = config.Section("guard");
   GuardSpec& gu = w.guard;

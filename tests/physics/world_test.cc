@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <string>
 
 #include "colonsim/common/config.h"
 #include "colonsim/common/error.h"
@@ -228,6 +229,21 @@ TEST(WorldConfigTest, ReadsKeysAndRejectsBadValues) {
                colonsim::Error);
   EXPECT_THROW(FromConfig(Config::LoadString("capsule:\n  length_mm: 10\n", "inline")),
                colonsim::Error);
+}
+
+// the shipped file holds every key at its default
+TEST(WorldConfigTest, ShippedWorldYamlIsTheDefaults) {
+  const Config c = Config::LoadFile(std::string(COLONSIM_ROOT) + "/configs/world.yaml");
+  const WorldConfig w = FromConfig(c);
+  c.CheckAllUsed();
+  const WorldConfig d;
+  EXPECT_EQ(w.substeps, d.substeps);
+  EXPECT_DOUBLE_EQ(w.drive.max_force_n, d.drive.max_force_n);
+  EXPECT_DOUBLE_EQ(w.drive.max_torque_n_mm, d.drive.max_torque_n_mm);
+  EXPECT_DOUBLE_EQ(w.wall.support_pa_per_mm, d.wall.support_pa_per_mm);
+  EXPECT_DOUBLE_EQ(w.wall.friction, d.wall.friction);
+  EXPECT_DOUBLE_EQ(w.wall.open_radius_mm, d.wall.open_radius_mm);
+  EXPECT_DOUBLE_EQ(w.guard.perforation_mm, d.guard.perforation_mm);
 }
 
 }  // namespace

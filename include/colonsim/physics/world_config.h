@@ -20,7 +20,7 @@
 //     natural_frequency_rad_s: 30    # rad/s, mobile node on its rest spring; sets the mass (ours)
 //     damping_ratio: 1.0             # of each node's rest spring (ours)
 //     link_stiffness: 0.3            # Bullet kLST (ours)
-//     friction: 0.2                  # capsule-mucosa Coulomb friction (ours, wet mucosa ~0.1-0.3)
+//     friction: 0.0                  # capsule-mucosa Coulomb friction (ours, wet mucosa ~0.1-0.3)
 //     link_iterations: 2             # Bullet position iterations (ours)
 //     patch_half_window_mm: 70       # mm of arc simulated each side of the capsule (ours)
 //     patch_recentre_mm: 20          # mm, patch rebuild distance (ours)
@@ -28,6 +28,7 @@
 //     relax_time_s: 0.05             # s, nodes outside the patch back to rest (ours)
 //     margin_mm: 0.5                 # mm, Bullet soft-body margin (ours; Bullet default 0.25 units)
 //     sdf_voxel_mm: 5.0              # mm, Bullet sparse SDF voxel (ours)
+//     open_radius_mm: 9.0            # mm, rest wall opened to this distance from the centreline (ours)
 //   guard:
 //     perforation_mm: 30             # mm (paper: perforation > 3 cm)
 //     hysteresis_mm: 5               # mm, distinct events (ours)

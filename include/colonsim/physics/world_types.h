@@ -53,6 +53,9 @@ struct WallSpec {
   double relax_time_s = 0.05;         // time constant of nodes outside the patch back to rest
   double margin_mm = 0.5;             // Bullet soft-body collision margin (Bullet's default 0.25 units)
   double sdf_voxel_mm = 5.0;          // Bullet sparse SDF voxel (default 0.25 units)
+  double open_radius_mm = 9.0;        // rest shape: wall opened to at least this distance from the
+                                      // centreline (a CT colon is collapsed, an examined one is
+                                      // insufflated; 0 keeps the mesh as it is)
 };
 
 // perforation and the lumen guard (paper: perforation = wall displaced > 3 cm)

@@ -1,0 +1,36 @@
+# Physical world (src/physics, physics::FromConfig): the physics section's keys, defaults as in
+# include/colonsim/physics/world_types.h. Bullet runs in mm, kg, s. Every key is optional.
+substeps: 4                      # -, Bullet substeps per 1/30 s control step (ours; FACTS: 1-2 per 1/60 s tunnel)
+capsule:
+  mass_kg: 0.020                 # kg, the tip (paper)
+  length_mm: 36                  # mm, end to end, caps included (paper)
+  diameter_mm: 14                # mm (paper)
+  angular_drag: 4                # 1/s, angular velocity decay rate (paper, Unity angularDrag)
+drive:
+  max_force_n: 1.0               # N, bound on the magnet's pushing force (ours)
+  max_torque_n_mm: 20.0          # N mm, bound on the steering torque (ours)
+  lead_relax_s: 0.3              # s, the magnet's lead decays at zero command: it stops pushing (ours)
+  position_bandwidth_rad_s: 150  # rad/s, magnet pull in position, stiffness m w^2 (ours)
+  rotation_bandwidth_rad_s: 150  # rad/s, magnet pull in orientation, stiffness I w^2 (ours)
+wall:
+  support_pa_per_mm: 110         # Pa/mm, rest-shape spring of mobile segments (ours)
+  stiffening_mm: 40              # mm, spring x (1 + (d/this)^2), tissue stiffens with strain (ours)
+  anchor_factor: 4.0             # -, rest springs this much stiffer on anchored segments (ours, after the authors' SOFA scene)
+  anchor_blend_mm: 30            # mm, anchored/mobile transition along the centreline (ours)
+  natural_frequency_rad_s: 30    # rad/s, mobile node on its rest spring; sets the node mass (ours)
+  damping_ratio: 1.0             # -, of each node's rest spring (ours)
+  link_stiffness: 0.3            # -, Bullet link kLST in (0, 1], membrane stretch resistance (ours)
+  friction: 0.0                  # -, capsule-mucosa Coulomb friction (ours; wet mucosa ~0.1-0.3)
+  link_iterations: 2             # -, Bullet position iterations per substep (ours)
+  patch_half_window_mm: 70       # mm, arc simulated each side of the capsule (ours)
+  patch_recentre_mm: 20          # mm, rebuild the patch when the capsule moves this far (ours)
+  pinned_band_mm: 8              # mm, kinematic outer band of the patch (ours)
+  relax_time_s: 0.05             # s, nodes outside the patch return to rest with this time constant (ours)
+  margin_mm: 0.5                 # mm, Bullet soft-body margin (ours; Bullet default 0.25 units)
+  sdf_voxel_mm: 5.0              # mm, Bullet sparse SDF voxel (ours; Bullet default 0.25 units)
+  open_radius_mm: 9.0            # mm, rest wall opened to this distance from the centreline; CT colons are collapsed (ours)
+guard:
+  perforation_mm: 30             # mm, wall displacement that is a perforation (paper: > 3 cm)
+  hysteresis_mm: 5               # mm, an event ends below perforation_mm - this (ours)
+  beyond_rest_mm: 45             # mm, a cap centre this far past the rest wall is through it (ours)
+  max_node_displacement_mm: 60   # mm, safety clamp of node displacement (ours)
