@@ -219,30 +219,36 @@ void NetT<T>::Encode(Workspace& ws, int N) {
   ws.ResetTasks();
   pool_->Run([&](int t) {
     if (N >= nt) {  // whole samples: conv2 reads the conv1 rows this thread just wrote
-      for (int n; (n = ws.tasks[0].Claim()) < N;) {
+      for (int n; (n = int(ws.tasks[0].Claim())) < N;) {
         if (DirectConv<T>()) PixelsToFloat(ws.obs + n * A0, s.s0, 0, s.s0, ws.th[t].img.data());
         for (int y0 = 0; y0 < s.p1; y0 += r1)
           conv1(t, n, y0, std::min(s.p1, y0 + r1), !DirectConv<T>());
         for (int y0 = 0; y0 < s.p2; y0 += r2) conv2(t, n, y0, std::min(s.p2, y0 + r2));
+        ws.tasks[0].Finish();
       }
+      ws.tasks[0].WaitAll(N);
     } else {  // fewer samples than threads: share rows, sync between the layers
-      for (int task; (task = ws.tasks[0].Claim()) < N * nb1;) {
+      for (int task; (task = int(ws.tasks[0].Claim())) < N * nb1;) {
         const int n = task / nb1, y0 = (task % nb1) * r1;
         conv1(t, n, y0, std::min(s.p1, y0 + r1), true);
+        ws.tasks[0].Finish();
       }
-      pool_->Barrier();
-      for (int task; (task = ws.tasks[1].Claim()) < N * nb2;) {
+      ws.tasks[0].WaitAll(N * nb1);
+      for (int task; (task = int(ws.tasks[1].Claim())) < N * nb2;) {
         const int n = task / nb2, y0 = (task % nb2) * r2;
         conv2(t, n, y0, std::min(s.p2, y0 + r2));
+        ws.tasks[1].Finish();
       }
+      ws.tasks[1].WaitAll(N * nb2);
     }
-    pool_->Barrier();
-    for (int c0; (c0 = ws.tasks[2].Claim() * fc_chunk) < s.hidden;)
+    for (int c0; (c0 = int(ws.tasks[2].Claim()) * fc_chunk) < s.hidden;) {
       LinearForward<T>(act, N, s.flat, s.hidden, c0, std::min(s.hidden, c0 + fc_chunk),
                        ws.a2.data(), P(kFcW), P(kFcB), ws.a3.data(), sw ? ws.z3.data() : nullptr);
+      ws.tasks[2].Finish();
+    }
     if (split_gates) {
-      pool_->Barrier();
-      for (int g0; (g0 = ws.tasks[3].Claim() * gate_chunk) < H4;)
+      ws.tasks[2].WaitAll((s.hidden + fc_chunk - 1) / fc_chunk);
+      for (int g0; (g0 = int(ws.tasks[3].Claim()) * gate_chunk) < H4;)
         LinearForward<T>(Activation::kIdentity, N, s.hidden, H4, g0, std::min(H4, g0 + gate_chunk),
                          ws.a3.data(), P(kLW), P(kLB), ws.gates.data(), nullptr);
     }

@@ -106,18 +106,21 @@ void NetT<T>::BackwardEncoder(Workspace& ws) {
   const int k_chunk = nt == 1 ? s.flat : (s.flat / 4 + 15) / 16 * 16;  // dense rows per task
   ws.ResetTasks();
   pool_->Run([&](int t) {
-    for (int k0; (k0 = ws.tasks[0].Claim() * k_chunk) < s.flat;)
+    for (int k0; (k0 = int(ws.tasks[0].Claim()) * k_chunk) < s.flat;) {
       LinearBackward<T>(N, s.flat, s.hidden, k0, std::min(s.flat, k0 + k_chunk), ws.a2.data(),
                         P(kFcW), ws.da3.data(), G(kFcW), ws.da2.data());
+      ws.tasks[0].Finish();
+    }
     auto& th = ws.th[t];
     T *dw1 = G(kC1W), *db1 = G(kC1B), *dw2 = G(kC2W), *db2 = G(kC2B);
     if (t > 0) {  // thread 0 adds straight into grads, the others into their own
       dw1 = th.dw1.data(), db1 = th.db1.data(), dw2 = th.dw2.data(), db2 = th.db2.data();
       std::fill_n(dw1, s.k1 * kConv1Out, T(0)), std::fill_n(db1, kConv1Out, T(0));
       std::fill_n(dw2, s.k2 * kConv2Out, T(0)), std::fill_n(db2, kConv2Out, T(0));
+      th.joined = true;
     }
-    pool_->Barrier();
-    for (int n; (n = ws.tasks[1].Claim()) < N;) {
+    ws.tasks[0].WaitAll((s.flat + k_chunk - 1) / k_chunk);  // da2 complete
+    for (int n; (n = int(ws.tasks[1].Claim())) < N;) {
       if (!ws.mask[n]) continue;  // padding: no gradient reaches the encoder
       T* dz2 = &ws.da2[size_t(n) * s.flat];
       ActBackward<T>(act, s.flat, &ws.a2[size_t(n) * s.flat],
@@ -158,6 +161,8 @@ void NetT<T>::BackwardEncoder(Workspace& ws) {
     }
   });
   for (int t = 1; t < nt; ++t) {
+    if (!ws.th[t].joined) continue;  // woke too late for this step: nothing to add
+    ws.th[t].joined = false;
     auto add = [](T* dst, const std::vector<T>& src, size_t n) {
       for (size_t i = 0; i < n; ++i) dst[i] += src[i];
     };

@@ -4,18 +4,13 @@
 
 namespace colonsim::nn {
 
-namespace {
-
-// waits until a != old: ~10-20 us of spinning, then a futex sleep
 void SpinThenWait(const std::atomic<uint32_t>& a, uint32_t old) {
-  for (int i = 0; i < 4000; ++i) {
+  for (int i = 0; i < 4000; ++i) {  // ~10-20 us
     if (a.load(std::memory_order_acquire) != old) return;
     _mm_pause();
   }
   while (a.load(std::memory_order_acquire) == old) a.wait(old, std::memory_order_acquire);
 }
-
-}  // namespace
 
 ThreadPool::ThreadPool(int n) : n_(n < 1 ? 1 : n) {
   for (int t = 1; t < n_; ++t) workers_.emplace_back([this, t] { Work(t); });
@@ -34,9 +29,15 @@ void ThreadPool::Work(int t) {
     SpinThenWait(generation_, seen);
     seen = generation_.load();
     if (stop_.load()) return;
+    // join only a job that is still open: a late worker must not touch a
+    // job whose caller has returned
+    uint32_t s = state_.load();
+    bool joined = false;
+    while ((s & kOpen) && !joined) joined = state_.compare_exchange_weak(s, s + 1);
+    if (!joined) continue;
     call_(fn_, t);
-    pending_.fetch_sub(1);
-    pending_.notify_all();
+    finished_.fetch_add(1);
+    finished_.notify_all();
   }
 }
 
@@ -46,23 +47,13 @@ void ThreadPool::RunRaw(void (*call)(void*, int), void* fn) {
     return;
   }
   call_ = call, fn_ = fn;
-  pending_.store(n_ - 1);
+  finished_.store(0);
+  state_.store(kOpen);
   generation_.fetch_add(1);
   generation_.notify_all();
   call(fn, 0);
-  for (uint32_t p = pending_.load(); p != 0; p = pending_.load()) SpinThenWait(pending_, p);
-}
-
-void ThreadPool::Barrier() {
-  if (n_ == 1) return;
-  const uint32_t gen = barrier_gen_.load();
-  if (arrived_.fetch_add(1) == uint32_t(n_ - 1)) {
-    arrived_.store(0);
-    barrier_gen_.fetch_add(1);
-    barrier_gen_.notify_all();
-  } else {
-    SpinThenWait(barrier_gen_, gen);
-  }
+  const uint32_t joined = state_.fetch_and(~kOpen) & ~kOpen;  // close the job
+  for (uint32_t f = finished_.load(); f < joined; f = finished_.load()) SpinThenWait(finished_, f);
 }
 
 }  // namespace colonsim::nn

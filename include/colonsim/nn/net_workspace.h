@@ -12,6 +12,7 @@
 
 #include "colonsim/nn/kernels.h"
 #include "colonsim/nn/net.h"
+#include "colonsim/nn/thread_pool.h"
 
 namespace colonsim::nn {
 
@@ -46,15 +47,6 @@ bool DirectConv() {
   return std::is_same_v<T, float> && HaveDirectConvKernels();
 }
 
-// Hands out items 0..n-1 to whichever thread asks first, so a thread the OS
-// parks mid-step (a busy machine) holds back only the item it has, not a
-// fixed half of the batch.
-struct TaskCounter {
-  std::atomic<int> next{0};
-  void Reset() { next.store(0, std::memory_order_relaxed); }
-  int Claim() { return next.fetch_add(1, std::memory_order_relaxed); }
-};
-
 }  // namespace internal
 
 // ------------------------------- workspace ----------------------------------
@@ -77,9 +69,10 @@ struct NetT<T>::Workspace {
   struct Thread {
     std::vector<T> col, dcol, da1, dw1, db1, dw2, db2;
     std::vector<float> img;  // the sample's pixels as floats (direct conv1 kernels)
+    bool joined = false;     // took part in the last backward (its dw are valid)
   };
   std::vector<Thread> th;
-  internal::TaskCounter tasks[4];  // one per parallel phase of a Run
+  TaskCounter tasks[4];  // one per parallel phase of a Run
   void ResetTasks() {
     for (auto& c : tasks) c.Reset();
   }

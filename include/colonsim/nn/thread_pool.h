@@ -2,7 +2,8 @@
 // sleep on a futex (std::atomic::wait): on an idle machine a sync costs about
 // a microsecond, on a busy one (simulator, compilers) a waiting thread gives
 // its core away instead of spinning through a time slice, which is what made
-// OpenMP's default barriers 10-100x slower there.
+// OpenMP's default barriers 10-100x slower there. Work is claimed, not
+// assigned, so a thread that is not running cannot stall the others.
 #ifndef COLONSIM_NN_THREAD_POOL_H_
 #define COLONSIM_NN_THREAD_POOL_H_
 
@@ -14,6 +15,29 @@
 
 namespace colonsim::nn {
 
+// Waits until a != old: a short spin, then a futex sleep.
+void SpinThenWait(const std::atomic<uint32_t>& a, uint32_t old);
+
+// Items 0..n-1 of one phase of a Run, claimed by whichever thread asks first,
+// and a count of the finished ones that the next phase waits for. A thread the
+// OS parks mid-step then holds back only the item it has, and a worker that
+// has not woken up yet holds back nothing (there is no all-threads barrier).
+struct TaskCounter {
+  std::atomic<uint32_t> next{0}, done{0};
+  void Reset() { next.store(0), done.store(0); }
+  uint32_t Claim() { return next.fetch_add(1, std::memory_order_relaxed); }
+  void Finish() {
+    done.fetch_add(1, std::memory_order_release);
+    done.notify_all();
+  }
+  // returns once `total` items are finished
+  void WaitAll(uint32_t total) const {
+    for (uint32_t d = done.load(std::memory_order_acquire); d < total;
+         d = done.load(std::memory_order_acquire))
+      SpinThenWait(done, d);
+  }
+};
+
 class ThreadPool {
  public:
   // n threads in all: the caller plus n - 1 workers (n >= 1)
@@ -23,17 +47,19 @@ class ThreadPool {
   ThreadPool& operator=(const ThreadPool&) = delete;
 
   int size() const { return n_; }
-  // runs fn(t) for t = 0..n-1 (t = 0 on the caller) and returns when all are
-  // done; fn is called through a pointer, never copied (no allocation)
+  // runs fn(t) on the caller (t = 0) and on every worker (t = 1..n-1) that
+  // wakes up before the caller is done with its own fn(0); returns when those
+  // are done. fn must therefore share its work out through TaskCounters.
+  // fn is called through a pointer, never copied (no allocation).
   template <typename F>
   void Run(F&& fn) {
     using Fn = std::remove_reference_t<F>;
-    RunRaw([](void* f, int t) { (*static_cast<Fn*>(f))(t); }, const_cast<void*>(static_cast<const void*>(&fn)));
+    RunRaw([](void* f, int t) { (*static_cast<Fn*>(f))(t); },
+           const_cast<void*>(static_cast<const void*>(&fn)));
   }
-  // inside Run only: returns once all n threads have called it
-  void Barrier();
 
  private:
+  static constexpr uint32_t kOpen = 1u << 31;  // in state_: workers may still join
   void RunRaw(void (*call)(void*, int), void* fn);
   void Work(int t);
 
@@ -42,8 +68,8 @@ class ThreadPool {
   void (*call_)(void*, int) = nullptr;
   void* fn_ = nullptr;
   std::atomic<uint32_t> generation_{0};  // one step per Run; workers wait on it
-  std::atomic<uint32_t> pending_{0};     // workers still inside the job
-  std::atomic<uint32_t> arrived_{0}, barrier_gen_{0};
+  std::atomic<uint32_t> state_{0};       // kOpen | number of workers that joined
+  std::atomic<uint32_t> finished_{0};    // joined workers that are done
   std::atomic<bool> stop_{false};
 };
 
