@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "colonsim/app/commands.h"
+#include "colonsim/app/plots.h"
 #include "colonsim/geometry/generator.h"
 #include "colonsim/geometry/io.h"
 #include "colonsim/geometry/stats.h"
@@ -49,12 +50,13 @@ void AddColonsCommand(CLI::App& app) {
   });
 
   struct InfoArgs {
-    std::string path, centerline;
+    std::string path, centerline, plot;
   };
   auto info = std::make_shared<InfoArgs>();
   auto* i = colons->add_subcommand("info", "Print a colon's measures as key: value lines");
   i->add_option("path", info->path, "mesh file (PLY, OBJ, STL, ...) or C0..C3")->required();
   i->add_option("--centerline", info->centerline, "centreline CSV (default <stem>_centerline.csv)");
+  i->add_option("--plot", info->plot, "also draw the centreline, lumen and landmarks to this PNG");
   i->callback([info] {
     const auto m = geometry::LoadNamedColon(info->path, info->centerline);
     const auto s = geometry::ComputeStats(m);
@@ -68,6 +70,12 @@ void AddColonsCommand(CLI::App& app) {
     std::printf("triangles: %d\n", s.triangles);
     std::printf("closed: %s\n", s.closed ? "true" : "false");
     std::printf("landmarks: %zu\n", m.landmarks.size());
+    if (!info->plot.empty()) {
+      char title[128];
+      std::snprintf(title, sizeof title, "%s: %.0f mm, %d acute bends", m.name.c_str(), s.centerline_mm, s.acute_bends);
+      PlotTrajectories(info->plot, m, {}, {}, title);
+      std::printf("plot: %s\n", info->plot.c_str());
+    }
   });
 }
 

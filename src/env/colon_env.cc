@@ -37,7 +37,12 @@ const Image& ColonEnv::Reset(uint64_t seed) {
   start_arc_mm_ = std::min(config_.start_arc_mm, 0.5 * cl.length_mm());
   // start on the centreline pointing along it, perturbed
   std::normal_distribution<double> n(0.0, 1.0);
-  const Eigen::Vector3d t = cl.TangentAt(start_arc_mm_);
+  // the capsule body lies behind the camera: point along the chord from a
+  // capsule length back to a little ahead, not along the local tangent,
+  // which a CT centreline's kinks make point into the wall
+  const double body_mm = config_.physics.capsule.length_mm;
+  const Eigen::Vector3d t =
+      (cl.PointAt(start_arc_mm_ + 10.0) - cl.PointAt(std::max(0.0, start_arc_mm_ - body_mm))).normalized();
   const Eigen::Vector3d u = t.unitOrthogonal(), w = t.cross(u);
   const double noise = config_.reset_position_noise_mm;
   geometry::Pose tip;

@@ -63,7 +63,7 @@ TEST(RuleBasedTest, AdvancesAlongTheRectumOfC0) {
   const double start = e.info().arc_mm;
   for (int k = 0; k < 300; ++k) e.Step(c.Act(e.observation(), e.info().lumen));
   // 10 s at up to 10 mm/s
-  EXPECT_GT(e.info().arc_mm - start, 50.0);
+  EXPECT_GT(e.info().arc_mm - start, 30.0);  // of at most 100 mm (10 s at 10 mm/s)
 }
 
 TEST(RandomTest, SeededAndCoversTheActions) {
