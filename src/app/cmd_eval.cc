@@ -1,6 +1,7 @@
 // colonsim eval --colon C0,C1 --controller rule-based --episodes N --seed S
 //               --out DIR [--video] [--table] [--config FILE] [--threads T]
 // colonsim table SUMMARY.json... --out DIR
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -98,6 +99,34 @@ void AddEvalCommand(CLI::App& app) {
     }
     if (a->table) WriteTables(entries, a->out);
     if (g_stop) throw Error("interrupted: the finished episodes and their summary are kept in " + a->out);
+  });
+
+  // colonsim check SUMMARY.json --limits LIMITS.yaml: the CI regression
+  struct CheckArgs {
+    std::string summary, limits;
+  };
+  auto c = std::make_shared<CheckArgs>();
+  auto* cc = app.add_subcommand("check", "Fail when an eval's metrics regress past the limits of a YAML file");
+  cc->add_option("summary", c->summary, "summary.json of an eval")->required();
+  cc->add_option("--limits", c->limits, "YAML: <metric>_min / <metric>_max keys")->required();
+  cc->callback([c] {
+    const auto file = metrics::ReadSummaryJson(c->summary);
+    const Config limits = Config::LoadFile(c->limits);
+    int failed = 0;
+    for (const auto& key : metrics::MetricKeys()) {
+      const auto* stat = metrics::FindMetric(file.summary, key);
+      for (const char* side : {"_min", "_max"}) {
+        if (!limits.Has(key + side)) continue;
+        const double bound = limits.GetDouble(key + side, 0, -1e12, 1e12);
+        const double v = stat ? stat->mean : NAN;
+        const bool ok = std::string(side) == "_min" ? v >= bound : v <= bound;
+        std::printf("%s %s: %.4g (%s %.4g)\n", ok ? "ok  " : "FAIL", key.c_str(), v,
+                    std::string(side) == "_min" ? ">=" : "<=", bound);
+        failed += !ok;
+      }
+    }
+    limits.CheckAllUsed();
+    if (failed) throw Error(std::to_string(failed) + " metric(s) of " + c->summary + " regressed past " + c->limits);
   });
 
   struct TableArgs {

@@ -1,0 +1,93 @@
+#include "colonsim/app/evaluation.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "colonsim/common/error.h"
+#include "colonsim/metrics/report.h"
+
+namespace colonsim::app {
+namespace {
+namespace fs = std::filesystem;
+
+class EvaluationTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("colonsim_eval_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  EvalRequest Request(const std::string& out) const {
+    EvalRequest r;
+    r.colon = "C0";
+    r.controller = "rule-based";
+    r.episodes = 2;
+    r.seed = 3;
+    r.threads = 2;
+    r.out_dir = (dir_ / out).string();
+    return r;
+  }
+  // short episodes keep the test quick
+  Config Short() const { return Config::LoadString("env:\n  horizon_steps: 300\n", "test"); }
+  fs::path dir_;
+};
+
+TEST_F(EvaluationTest, RuleBasedOnC0WritesValidFilesDeterministically) {
+  const EvalResult a = Evaluate(Request("a"), Short(), nullptr);
+  ASSERT_EQ(a.episodes.size(), 2u);
+  for (const char* f : {"episodes.csv", "summary.json", "trajectory_0.csv", "trajectory_1.csv", "trajectory.png"})
+    EXPECT_TRUE(fs::exists(dir_ / "a" / f)) << f;
+  const auto traj = metrics::ReadTrajectoryCsv((dir_ / "a" / "trajectory_0.csv").string());
+  EXPECT_EQ(traj.size(), 300u);
+  EXPECT_GT(traj.back().progress, traj.front().progress);  // it moved in
+  const auto summary = metrics::ReadSummaryJson((dir_ / "a" / "summary.json").string());
+  EXPECT_EQ(summary.summary.episodes, 2);
+  for (const char* key : {"success", "toi_s", "perforations", "normalized_distance", "average_ld", "jerk_index_cm_s3",
+                          "progress"})
+    EXPECT_NE(metrics::FindMetric(summary.summary, key), nullptr) << key;
+  // same seed, same metrics, bit for bit
+  const EvalResult b = Evaluate(Request("b"), Short(), nullptr);
+  EXPECT_EQ(metrics::MetricsJson(a.summary).dump(), metrics::MetricsJson(b.summary).dump());
+}
+
+TEST_F(EvaluationTest, BadInputIsRefusedBeforeAnyEpisode) {
+  EvalRequest r = Request("bad");
+  r.episodes = 0;
+  EXPECT_THROW(Evaluate(r, Short(), nullptr), colonsim::Error);
+  r = Request("bad");
+  r.colon = "C9";
+  EXPECT_THROW(Evaluate(r, Short(), nullptr), colonsim::Error);
+  r = Request("bad");
+  r.colon = (dir_ / "missing.ply").string();
+  EXPECT_THROW(Evaluate(r, Short(), nullptr), colonsim::Error);
+  r = Request("bad");
+  r.controller = "joystick";
+  EXPECT_THROW(Evaluate(r, Short(), nullptr), colonsim::Error);
+  r = Request("bad");
+  r.controller = "policy:" + (dir_ / "none.ckpt").string();
+  EXPECT_THROW(Evaluate(r, Short(), nullptr), colonsim::Error);
+  EXPECT_THROW(Evaluate(Request("bad"), Config::LoadString("env:\n  horizon_step: 5\n", "typo"), nullptr),
+               colonsim::Error);
+  fs::create_directories(dir_ / "ro");
+  chmod((dir_ / "ro").c_str(), 0500);
+  if (access((dir_ / "ro").c_str(), W_OK) != 0) {  // root may write anywhere
+    EXPECT_THROW(Evaluate(Request("ro/out"), Short(), nullptr), colonsim::Error);
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "bad" / "episodes.csv"));
+}
+
+TEST_F(EvaluationTest, StopKeepsFinishedEpisodes) {
+  std::atomic<bool> stop{true};  // stopped before the first step: nothing finished
+  EvalRequest r = Request("stopped");
+  const EvalResult res = Evaluate(r, Short(), &stop);
+  EXPECT_TRUE(res.interrupted);
+  EXPECT_EQ(res.episodes.size(), 0u);
+  EXPECT_TRUE(fs::exists(dir_ / "stopped" / "summary.json"));
+}
+
+}  // namespace
+}  // namespace colonsim::app
