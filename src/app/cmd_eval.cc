@@ -26,14 +26,6 @@ void OnInterrupt(int) {
   std::signal(SIGINT, SIG_DFL);
 }
 
-std::vector<std::string> SplitComma(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 Config LoadRootConfig(const std::string& path) {
   if (path.empty()) {
     const std::string fallback = std::string(COLONSIM_ROOT) + "/configs/env.yaml";

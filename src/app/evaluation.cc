@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
+#include <sstream>
 #include <thread>
 
 #include "colonsim/app/plots.h"
@@ -27,6 +28,14 @@ std::unique_ptr<control::Controller> MakeController(const std::string& spec, con
   if (spec == "random") return std::make_unique<control::RandomController>();
   if (spec.rfind("policy:", 0) == 0) return control::LoadPolicyController(spec.substr(7), root.Section("policy").GetBool("deterministic", false));
   throw Error("controller '" + spec + "': unknown (use rule-based, random or policy:PATH)");
+}
+
+std::vector<std::string> SplitComma(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
 }
 
 namespace {

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   colonsim::app::AddRenderCommand(app);
   colonsim::app::AddEvalCommand(app);
   colonsim::app::AddTrainCommand(app);
+  colonsim::app::AddSeedsCommand(app);
   colonsim::app::AddBenchCommand(app);
   try {
     app.parse(argc, argv);

@@ -15,6 +15,8 @@ void AddRenderCommand(CLI::App& app);
 void AddEvalCommand(CLI::App& app);
 // train: PPO in process, with checkpoints and --resume
 void AddTrainCommand(CLI::App& app);
+// seeds: K trainings, each evaluated, Table I over seeds
+void AddSeedsCommand(CLI::App& app);
 // redraws <run>/learning_curve.png from its CSV
 void PlotLearningCurve(const std::string& run_dir);
 // bench world | bench env

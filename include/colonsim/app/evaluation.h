@@ -38,6 +38,9 @@ struct EvalResult {
   bool interrupted = false;
 };
 
+// "C0,C1,,C2" -> {"C0", "C1", "C2"}
+std::vector<std::string> SplitComma(const std::string& s);
+
 // runs one episode: the env is reset with `seed`, the controller acts until
 // the episode ends or `stop` is set (then the end is kInterrupted); `on_step`
 // (may be empty) sees the env after every step, for videos

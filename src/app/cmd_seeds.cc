@@ -1,0 +1,94 @@
+// colonsim seeds --config configs/dvc_c0.yaml --out runs/NAME --seeds K
+//                [--episodes N] [--colons C0,C1,C2,C3]
+// K training runs (seeds 1..K), each evaluated on the colons, and the paper's
+// Table I layout as mean +- std over the seeds (the paper trained 10 seeds).
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "colonsim/app/commands.h"
+#include "colonsim/app/evaluation.h"
+#include "colonsim/common/error.h"
+#include "colonsim/metrics/table.h"
+#include "colonsim/rl/trainer.h"
+
+namespace colonsim::app {
+namespace fs = std::filesystem;
+namespace {
+
+std::atomic<bool> g_seeds_stop{false};
+void OnSeedsInterrupt(int) {
+  g_seeds_stop = true;
+  std::signal(SIGINT, SIG_DFL);
+}
+
+}  // namespace
+
+void AddSeedsCommand(CLI::App& app) {
+  struct Args {
+    std::string config = std::string(COLONSIM_ROOT) + "/configs/dvc_c0.yaml", out, colons = "C0,C1,C2,C3",
+                eval_config;
+    int seeds = 3, episodes = 10, threads = 2;
+    int64_t max_steps = -1;
+  };
+  auto a = std::make_shared<Args>();
+  auto* s = app.add_subcommand("seeds", "Train K seeds, evaluate each, print Table I as mean +- std over seeds");
+  s->add_option("--config", a->config, "training config")->capture_default_str();
+  s->add_option("--out", a->out, "folder: seed_<k>/ per seed, table.md/csv")->required();
+  s->add_option("--seeds", a->seeds, "number of seeds (1..K)")->check(CLI::Range(1, 100))->capture_default_str();
+  s->add_option("--episodes", a->episodes, "eval episodes per colon and seed")->capture_default_str();
+  s->add_option("--colons", a->colons, "eval colons")->capture_default_str();
+  s->add_option("--eval-config", a->eval_config, "YAML config for the evaluations (default configs/env.yaml)");
+  s->add_option("--threads", a->threads, "eval episodes in parallel")->capture_default_str();
+  s->add_option("--max-steps", a->max_steps, "cap each training (smoke tests)");
+  s->callback([a] {
+    std::signal(SIGINT, OnSeedsInterrupt);
+    const std::string eval_path =
+        a->eval_config.empty() ? std::string(COLONSIM_ROOT) + "/configs/env.yaml" : a->eval_config;
+    const auto colons = SplitComma(a->colons);
+    // per colon and metric, the per-seed means
+    std::map<std::string, std::map<std::string, std::vector<double>>> means;
+    for (int k = 1; k <= a->seeds; ++k) {
+      const fs::path run = fs::path(a->out) / ("seed_" + std::to_string(k));
+      if (!fs::exists(run / "policy.ckpt")) {
+        rl::TrainOptions t;
+        t.config_path = a->config;
+        t.out_dir = run.string();
+        t.seed_override = k;
+        t.max_steps = a->max_steps;
+        t.resume = fs::exists(run / "latest.txt");  // a killed run continues
+        rl::Train(t, &g_seeds_stop, PlotLearningCurve);
+        if (g_seeds_stop) throw Error("interrupted: rerun the same command to continue");
+      }
+      for (const auto& colon : colons) {
+        EvalRequest req;
+        req.colon = colon;
+        req.controller = "policy:" + (run / "policy.ckpt").string();
+        req.episodes = a->episodes;
+        req.seed = static_cast<uint64_t>(k);
+        req.threads = a->threads;
+        req.out_dir = (run / "eval" / fs::path(colon).stem()).string();
+        const EvalResult r = Evaluate(req, Config::LoadFile(eval_path), &g_seeds_stop);
+        if (r.interrupted) throw Error("interrupted: rerun the same command to continue");
+        for (const auto& m : r.summary.metrics) means[fs::path(colon).stem().string()][m.name].push_back(m.mean);
+      }
+    }
+    std::vector<metrics::TableEntry> entries;
+    for (const auto& colon : colons) {
+      const std::string name = fs::path(colon).stem().string();
+      metrics::TableEntry e;
+      e.controller = "DVC (" + std::to_string(a->seeds) + " seeds)";
+      e.colon = name;
+      for (const auto& [key, values] : means[name]) e.metrics.push_back(metrics::Stat(key, values));
+      entries.push_back(e);
+    }
+    const auto table = metrics::BuildComparisonTable(entries);
+    std::printf("%s(mean +- std over seeds of each seed's mean over episodes)\n",
+                metrics::FormatTableText(table).c_str());
+    metrics::WriteTableMarkdown((fs::path(a->out) / "table.md").string(), table);
+    metrics::WriteTableCsv((fs::path(a->out) / "table.csv").string(), table);
+  });
+}
+
+}  // namespace colonsim::app
