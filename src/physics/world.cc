@@ -13,6 +13,7 @@ namespace colonsim::physics {
 namespace {
 
 constexpr int kProjectWindow = 60;     // centreline segments searched around the hint
+constexpr int kRecoverWindow = 10;     // segments searched around the last safe place
 constexpr double kRestEpsMm = 1e-3;    // a kinematic node this close to rest is at rest
 
 bool Finite(const Eigen::Vector3d& v) { return v.allFinite(); }
@@ -224,7 +225,11 @@ bool World::Impl::GuardLumen() {
       pc.distance_mm > model.RestRadiusAt(pc.arc_mm)) {
     outside = true;
   }
-  if (!outside) return false;
+  if (!outside) {
+    if (MaxDisplacement() <= cfg.guard.perforation_mm && pc.distance_mm <= model.RestRadiusAt(pc.arc_mm))
+      safe_segment = pc.segment;
+    return false;
+  }
   Recover(s);
   return true;
 }
@@ -243,8 +248,8 @@ void World::Impl::Recover(const CapsuleState& s) {
   // back on the centreline at the capsule's projection, along the tangent
   // (keeping the sense the capsule was looking), at rest
   const geometry::CenterlineProjection pc =
-      model.centerline.ProjectNear(s.center, hint_segment, kProjectWindow);
-  hint_segment = pc.segment;
+      model.centerline.ProjectNear(s.center, safe_segment, kRecoverWindow);
+  hint_segment = safe_segment = pc.segment;
   const Eigen::Vector3d fwd = s.Forward();
   const Eigen::Vector3d want = fwd.dot(pc.tangent) >= 0 ? pc.tangent : Eigen::Vector3d(-pc.tangent);
   const Eigen::Quaterniond q =
@@ -328,7 +333,7 @@ void World::Reset(const geometry::Pose& tip) {
   w.lead_mm.setZero();
   w.lead_rad.setZero();
   const geometry::CenterlineProjection pc = w.model.centerline.Project(center);
-  w.hint_segment = pc.segment;
+  w.hint_segment = w.safe_segment = pc.segment;
   w.BuildPatch(pc.arc_mm);
   w.ResolveContacts(false);
   w.SyncFromPatch();

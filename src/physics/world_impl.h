@@ -101,6 +101,11 @@ struct World::Impl {
   Eigen::Vector3d lead_mm = Eigen::Vector3d::Zero();  // where the magnet holds the capsule, relative
   Eigen::Vector3d lead_rad = Eigen::Vector3d::Zero();  // and in orientation (world axes)
   int hint_segment = 0;  // centreline segment of the capsule centre
+  // where the capsule was last inside the lumen with the wall below the
+  // perforation limit: recovery returns it there. A wedged capsule's own
+  // projection can slide onto a neighbouring loop of the colon (the
+  // sigmoid lies next to the rectum), which would put it back far behind.
+  int safe_segment = 0;
   WallState wall_state;
   double time_s = 0;
 };
