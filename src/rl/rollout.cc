@@ -152,6 +152,7 @@ void RolloutCollector::Collect(RolloutBuffer* buf) {
         st.end = envs_->ends()[e];
         st.success = st.end == env::EndReason::kCaecum;
         st.progress = envs_->last_info(e).max_progress;
+        st.perforations = envs_->last_info(e).wall.perforations;
         finished_.push_back(st);
         ep_return_[e] = 0;
         ep_len_[e] = 0;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -90,15 +91,16 @@ std::vector<std::shared_ptr<const geometry::ColonModel>> StageColons(const Stage
 }
 
 const char* kCurveHeader =
-    "steps,stage,episodes,reward_norm,success,episode_length,progress,policy_loss,value_loss,entropy,"
+    "steps,stage,episodes,reward_norm,success,episode_length,progress,back_at_start,failure,perforations,"
+    "policy_loss,value_loss,entropy,"
     "approx_kl,clip_fraction,grad_norm,learning_rate,steps_per_s,env_s,infer_s,learn_s\n";
 
 std::string CurveLine(const CurveRow& r) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "%lld,%d,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.1f,%.3f,%.3f,%.3f\n",
+                "%lld,%d,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.1f,%.3f,%.3f,%.3f\n",
                 static_cast<long long>(r.steps), r.stage, static_cast<long long>(r.episodes), r.reward_norm,
-                r.success, r.episode_length, r.progress, r.policy_loss, r.value_loss, r.entropy, r.approx_kl,
+                r.success, r.episode_length, r.progress, r.back_at_start, r.failure, r.perforations, r.policy_loss, r.value_loss, r.entropy, r.approx_kl,
                 r.clip_fraction, r.grad_norm, r.learning_rate, r.steps_per_s, r.env_s, r.infer_s, r.learn_s);
   return buf;
 }
@@ -115,26 +117,35 @@ std::string Duration(double s) {
 std::vector<CurveRow> ReadCurve(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error("learning curve " + path + ": cannot read it");
-  std::vector<CurveRow> rows;
   std::string line;
-  std::getline(in, line);  // header
+  std::getline(in, line);
+  // columns by name, so curves written before a column was added still read
+  std::map<std::string, int> col;
+  {
+    std::stringstream h(line);
+    int k = 0;
+    for (std::string name; std::getline(h, name, ',');) col[name] = k++;
+  }
+  std::vector<CurveRow> rows;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream s(line);
-    CurveRow r;
-    auto num = [&s]() {
-      std::string t;
-      s >> t;
-      return std::strtod(t.c_str(), nullptr);
+    std::vector<double> v;
+    std::stringstream s(line);
+    for (std::string t; std::getline(s, t, ',');) v.push_back(std::strtod(t.c_str(), nullptr));
+    auto get = [&](const char* name) {
+      const auto it = col.find(name);
+      return it != col.end() && it->second < static_cast<int>(v.size()) ? v[it->second] : NAN;
     };
-    r.steps = static_cast<int64_t>(num());
-    r.stage = static_cast<int>(num());
-    r.episodes = static_cast<int64_t>(num());
-    for (double* f : {&r.reward_norm, &r.success, &r.episode_length, &r.progress, &r.policy_loss, &r.value_loss,
-                      &r.entropy, &r.approx_kl, &r.clip_fraction, &r.grad_norm, &r.learning_rate, &r.steps_per_s,
-                      &r.env_s, &r.infer_s, &r.learn_s})
-      *f = num();
+    CurveRow r;
+    r.steps = static_cast<int64_t>(get("steps"));
+    r.stage = static_cast<int>(get("stage"));
+    r.episodes = static_cast<int64_t>(get("episodes"));
+    r.reward_norm = get("reward_norm"), r.success = get("success"), r.episode_length = get("episode_length");
+    r.progress = get("progress"), r.back_at_start = get("back_at_start"), r.failure = get("failure");
+    r.perforations = get("perforations"), r.policy_loss = get("policy_loss"), r.value_loss = get("value_loss");
+    r.entropy = get("entropy"), r.approx_kl = get("approx_kl"), r.clip_fraction = get("clip_fraction");
+    r.grad_norm = get("grad_norm"), r.learning_rate = get("learning_rate"), r.steps_per_s = get("steps_per_s");
+    r.env_s = get("env_s"), r.infer_s = get("infer_s"), r.learn_s = get("learn_s");
     rows.push_back(r);
   }
   return rows;
@@ -272,16 +283,21 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
         row.stage = state.stage;
         state.episodes += static_cast<int64_t>(window.size());
         row.episodes = state.episodes;
-        double rn = 0, sc = 0, len = 0, pr = 0;
+        double rn = 0, sc = 0, len = 0, pr = 0, back = 0, fail = 0, perf = 0;
         for (const auto& e : window) {
           rn += std::clamp(e.episode_return / std::max(1, e.length), -1.0, 1.0);
-          sc += e.success, len += e.length, pr += e.progress;
+          sc += e.success, len += e.length, pr += e.progress, perf += e.perforations;
+          back += e.end == env::EndReason::kBackAtStart;
+          fail += e.end == env::EndReason::kFailure;
         }
         const double n = static_cast<double>(window.size());
         row.reward_norm = n ? rn / n : NAN;
         row.success = n ? sc / n : NAN;
         row.episode_length = n ? len / n : NAN;
         row.progress = n ? pr / n : NAN;
+        row.back_at_start = n ? back / n : NAN;
+        row.failure = n ? fail / n : NAN;
+        row.perforations = n ? perf / n : NAN;
         infer_s = collector.infer_seconds();
         row.infer_s = infer_s;
         row.env_s = env_s - infer_s;

@@ -50,6 +50,7 @@ struct EpisodeStat {
   bool success = false;
   env::EndReason end = env::EndReason::kNone;
   double progress = 0;
+  int perforations = 0;
 };
 
 class RolloutCollector {

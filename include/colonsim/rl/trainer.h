@@ -32,6 +32,9 @@ struct CurveRow {
   double success = 0;          // share of the row's episodes that reached the caecum (NaN: none)
   double episode_length = 0;   // mean steps (NaN: none)
   double progress = 0;         // mean furthest centreline fraction (NaN: none)
+  double back_at_start = 0;    // share of the row's episodes that ended back at the start (NaN: none)
+  double failure = 0;          // share that failed (perforated heavily) (NaN: none)
+  double perforations = 0;     // mean perforation events per episode (NaN: none)
   double policy_loss = 0, value_loss = 0, entropy = 0, approx_kl = 0, clip_fraction = 0, grad_norm = 0;
   double learning_rate = 0;
   double steps_per_s = 0;      // wall-clock figures (not deterministic)
