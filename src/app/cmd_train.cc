@@ -26,14 +26,15 @@ void OnTrainInterrupt(int) {
 void PlotLearningCurve(const std::string& run_dir) {
   const auto rows = rl::ReadCurve((fs::path(run_dir) / "learning_curve.csv").string());
   Series reward{"reward (normalised, per step)", {}, {}}, success{"success rate", {}, {}},
-      progress{"progress", {}, {}};
+      progress{"progress (furthest centreline fraction)", {}, {}}, back{"ended back at the start", {}, {}};
   for (const auto& r : rows) {
-    for (Series* s : {&reward, &success, &progress}) s->x.push_back(r.steps / 1e6);
+    for (Series* s : {&reward, &success, &progress, &back}) s->x.push_back(r.steps / 1e6);
     reward.y.push_back(r.reward_norm);
     success.y.push_back(r.success);
     progress.y.push_back(r.progress);
+    back.y.push_back(r.back_at_start);
   }
-  PlotLines((fs::path(run_dir) / "learning_curve.png").string(), {reward, success, progress},
+  PlotLines((fs::path(run_dir) / "learning_curve.png").string(), {reward, success, progress, back},
             "learning curve: " + run_dir, "env steps (millions)", "");
 }
 
