@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "colonsim/common/config.h"
 #include "colonsim/common/error.h"
@@ -78,6 +79,37 @@ TEST(WorldTest, PushingAtTheBoundPerforatesOnce) {
   EXPECT_GT(full.peak_mm, defaults.guard.perforation_mm);
   EXPECT_EQ(full.perforations, 1);
   EXPECT_LT(full.final_mm, 1.0);
+}
+
+TEST(WorldTest, RecoveryStaysOnTheLoopTheCapsuleWasIn) {
+  // a hairpin: two parallel legs 50 mm apart, their walls 10 mm apart; the
+  // capsule pushes from the second leg towards the first until it perforates
+  std::vector<Eigen::Vector3d> path;
+  for (int x = 0; x <= 300; x += 4) path.emplace_back(x, 0, 0);
+  for (int k = 1; k < 24; ++k) {
+    const double a = M_PI * k / 24 - M_PI / 2;
+    path.emplace_back(300 + 25 * std::cos(a), 25 + 25 * std::sin(a), 0);
+  }
+  for (int x = 300; x >= 0; x -= 4) path.emplace_back(x, 50, 0);
+  const geometry::ColonModel hairpin = testing::Tube(path, 20);
+  World w(hairpin, WorldConfig{});
+  geometry::Pose p;
+  p.orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitY());
+  p.position_mm = Eigen::Vector3d(200, 36, 0);
+  w.Reset(p);
+  TipCommand push;
+  push.insertion_mm_s = 20;
+  int recoveries = 0;
+  for (int i = 0; i < 150 && recoveries == 0; ++i) {
+    w.Step(push, kDt);
+    recoveries += w.wall().recovered_this_step;
+  }
+  ASSERT_GT(w.wall().perforations, 0);
+  ASSERT_GT(recoveries, 0);
+  // back in the second leg near where it pushed, not in the first
+  const Eigen::Vector3d c = w.capsule_center_mm();
+  EXPECT_NEAR(c.y(), 50.0, 10.0) << c.transpose();
+  EXPECT_NEAR(c.x(), 200.0, 30.0) << c.transpose();
 }
 
 TEST(WorldTest, NoCommandKeepsTipAndWallAtRest) {
