@@ -36,6 +36,8 @@ Config LoadRootConfig(const std::string& path) {
 
 void WriteTables(const std::vector<metrics::TableEntry>& entries, const std::string& dir) {
   const auto table = metrics::BuildComparisonTable(entries);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
   std::printf("%s", metrics::FormatTableText(table).c_str());
   metrics::WriteTableMarkdown((fs::path(dir) / "table.md").string(), table);
   metrics::WriteTableCsv((fs::path(dir) / "table.csv").string(), table);

@@ -71,7 +71,7 @@ metrics::StepRecord Record(const env::EnvInfo& info, const env::Action& a, doubl
 
 std::string Eta(double seconds) {
   char buf[32];
-  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  if (!std::isfinite(seconds) || seconds < 0 || seconds > 1e7) return "?";
   std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(seconds) / 60, static_cast<int>(seconds) % 60);
   return buf;
 }
@@ -197,7 +197,7 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
     const double rate = steps_done / std::max(el, 1e-9);
     // remaining work: the finished episodes' mean length, or the horizon
     const double per_episode = n ? double(finished_steps) / n : env_config.horizon_steps;
-    const double eta = (req.episodes - n) * per_episode / std::max(rate, 1e-9);
+    const double eta = rate > 0 ? (req.episodes - n) * per_episode / rate : NAN;
     std::fprintf(stderr, "%s[eval %s on %s] episodes %d/%d  success %d  steps %lld  %.0f steps/s  ETA %s%s",
                  tty ? "\r" : "", req.controller.c_str(), model->name.c_str(), n, req.episodes, ok,
                  static_cast<long long>(steps_done.load()), rate, Eta(eta).c_str(), tty ? "   " : "\n");
