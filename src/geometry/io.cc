@@ -70,42 +70,15 @@ Mesh LoadMesh(const std::string& path) {
   return mesh;
 }
 
-// parity of crossings of the ray p + t d (t > 0) with the surface
-bool InsideAlong(const Mesh& mesh, const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
-  int crossings = 0;
-  for (const auto& t : mesh.triangles) {
-    const Eigen::Vector3d a = mesh.vertices_mm[t[0]].cast<double>();
-    const Eigen::Vector3d e1 = mesh.vertices_mm[t[1]].cast<double>() - a;
-    const Eigen::Vector3d e2 = mesh.vertices_mm[t[2]].cast<double>() - a;
-    const Eigen::Vector3d h = d.cross(e2);
-    const double det = e1.dot(h);
-    if (std::abs(det) < 1e-12) continue;
-    const Eigen::Vector3d s = p - a;
-    const double u = s.dot(h) / det;
-    if (u < 0 || u > 1) continue;
-    const Eigen::Vector3d q = s.cross(e1);
-    const double v = d.dot(q) / det;
-    if (v < 0 || u + v > 1) continue;
-    if (e2.dot(q) / det > 0) ++crossings;
-  }
-  return crossings % 2 == 1;
-}
-
 void CheckCenterlineInside(const ColonModel& model, const std::string& cl_path) {
   if (!IsClosed(model.mesh)) return;  // parity needs a closed surface
   const auto& pts = model.centerline.points_mm();
-  // three skewed directions, majority vote: robust to rays grazing an edge
-  const Eigen::Vector3d dirs[3] = {Eigen::Vector3d(1, 0.31, 0.17).normalized(),
-                                   Eigen::Vector3d(-0.23, 1, 0.41).normalized(),
-                                   Eigen::Vector3d(0.37, -0.29, 1).normalized()};
   const int samples = 40;
   int outside = 0, first_out = -1;
   for (int k = 0; k < samples; ++k) {
     // skip the very ends, where a centreline may touch a cap
     const int i = static_cast<int>((pts.size() - 1) * (0.02 + 0.96 * k / (samples - 1.0)));
-    int votes = 0;
-    for (const auto& d : dirs) votes += InsideAlong(model.mesh, pts[i], d);
-    if (votes < 2) {
+    if (!InsideSurface(model.mesh, model.mesh.vertices_mm, pts[i])) {
       ++outside;
       if (first_out < 0) first_out = i;
     }

@@ -41,6 +41,40 @@ bool IsClosed(const Mesh& mesh) {
   return true;
 }
 
+namespace {
+
+// crossings of the ray o + t d (t > 0) with the triangles (Moller-Trumbore)
+int Crossings(const Mesh& mesh, const std::vector<Eigen::Vector3f>& vs, const Eigen::Vector3d& o,
+              const Eigen::Vector3d& d) {
+  int count = 0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = vs[t[0]].cast<double>();
+    const Eigen::Vector3d e1 = vs[t[1]].cast<double>() - a, e2 = vs[t[2]].cast<double>() - a;
+    const Eigen::Vector3d h = d.cross(e2);
+    const double det = e1.dot(h);
+    if (std::abs(det) < 1e-12) continue;
+    const Eigen::Vector3d s = o - a;
+    const double u = s.dot(h) / det;
+    if (u < 0 || u > 1) continue;
+    const Eigen::Vector3d q = s.cross(e1);
+    const double v = d.dot(q) / det;
+    if (v < 0 || u + v > 1) continue;
+    if (e2.dot(q) / det > 0) ++count;
+  }
+  return count;
+}
+
+}  // namespace
+
+bool InsideSurface(const Mesh& mesh, const std::vector<Eigen::Vector3f>& vertices, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d dirs[3] = {Eigen::Vector3d(1, 0.31, 0.17).normalized(),
+                                   Eigen::Vector3d(-0.23, 1, 0.41).normalized(),
+                                   Eigen::Vector3d(0.37, -0.29, 1).normalized()};
+  int votes = 0;
+  for (const auto& d : dirs) votes += Crossings(mesh, vertices, p, d) % 2;
+  return votes >= 2;
+}
+
 ColonStats ComputeStats(const ColonModel& model) {
   ColonStats s;
   s.centerline_mm = model.centerline.length_mm();

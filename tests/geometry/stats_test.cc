@@ -31,6 +31,9 @@ TEST(StatsTest, ClosedDetectsBoundaryEdges) {
   tetra.vertices_mm = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   tetra.triangles = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}};
   EXPECT_TRUE(IsClosed(tetra));
+  EXPECT_TRUE(InsideSurface(tetra, tetra.vertices_mm, {0.1, 0.1, 0.1}));
+  EXPECT_FALSE(InsideSurface(tetra, tetra.vertices_mm, {0.6, 0.6, 0.6}));
+  EXPECT_FALSE(InsideSurface(tetra, tetra.vertices_mm, {-0.1, 0.2, 0.2}));
   tetra.triangles.pop_back();
   EXPECT_FALSE(IsClosed(tetra));
 }

@@ -1,5 +1,7 @@
 #include "tube_model.h"
 
+#include "colonsim/geometry/stats.h"
+
 #include <Eigen/Geometry>
 #include <cmath>
 
@@ -93,38 +95,9 @@ geometry::Pose PoseAtArc(const geometry::ColonModel& m, double arc_mm) {
   return p;
 }
 
-namespace {
-
-int Crossings(const geometry::Mesh& mesh, const std::vector<Eigen::Vector3f>& vs,
-              const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  int count = 0;
-  for (const auto& t : mesh.triangles) {
-    const Eigen::Vector3d a = vs[t[0]].cast<double>(), b = vs[t[1]].cast<double>(),
-                          c = vs[t[2]].cast<double>();
-    const Eigen::Vector3d e1 = b - a, e2 = c - a, p = d.cross(e2);
-    const double det = e1.dot(p);
-    if (std::abs(det) < 1e-12) continue;
-    const Eigen::Vector3d s = o - a;
-    const double u = s.dot(p) / det;
-    if (u < 0 || u > 1) continue;
-    const Eigen::Vector3d q = s.cross(e1);
-    const double v = d.dot(q) / det;
-    if (v < 0 || u + v > 1) continue;
-    if (e2.dot(q) / det > 0) ++count;
-  }
-  return count;
-}
-
-}  // namespace
-
 bool InsideSurface(const geometry::Mesh& mesh, const std::vector<Eigen::Vector3f>& vertices,
                    const Eigen::Vector3d& p) {
-  const Eigen::Vector3d dirs[] = {Eigen::Vector3d(0.31, 0.87, 0.38).normalized(),
-                                  Eigen::Vector3d(-0.77, 0.21, 0.60).normalized(),
-                                  Eigen::Vector3d(0.12, -0.45, 0.88).normalized()};
-  int inside = 0;
-  for (const auto& d : dirs) inside += Crossings(mesh, vertices, p, d) % 2;
-  return inside >= 2;
+  return geometry::InsideSurface(mesh, vertices, p);
 }
 
 }  // namespace colonsim::physics::testing

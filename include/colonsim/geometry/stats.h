@@ -25,6 +25,11 @@ int CountAcuteBends(const Centerline& c, double window_mm = 40.0, double thresho
 
 bool IsClosed(const Mesh& mesh);
 
+// whether `p` is inside the closed surface of `mesh`'s triangles over
+// `vertices` (the rest vertices or a deformed copy): ray-crossing parity along
+// three skewed directions, majority vote (robust to a ray grazing an edge)
+bool InsideSurface(const Mesh& mesh, const std::vector<Eigen::Vector3f>& vertices, const Eigen::Vector3d& p);
+
 }  // namespace colonsim::geometry
 
 #endif  // COLONSIM_GEOMETRY_STATS_H_
