@@ -55,9 +55,11 @@ void AddBenchCommand(CLI::App& app) {
     double physics_ms = 0, render_ms = 0, big_ms = 0, detect_ms = 0;
     int big_frames = 0, hint = 0;
     vision::Lumen lumen;
+    r128.UpdateVertices(world.surface_vertices_mm());
+    const Image* frame = &r128.Render(world.tip(), -1.0);
     const double dt = env_config.dt_s(), rate = env_config.rotation_deg_s * M_PI / 180;
     for (int k = 0; k < a->steps; ++k) {
-      env::Action act = driver.Act(r128.Render(world.tip(), -1.0), lumen);
+      env::Action act = driver.Act(*frame, lumen);
       physics::TipCommand cmd;
       cmd.pitch_rad_s = -rate * (lumen.detected ? act.pitch : jitter(rng));
       cmd.yaw_rad_s = rate * (lumen.detected ? act.yaw : jitter(rng));
@@ -68,9 +70,9 @@ void AddBenchCommand(CLI::App& app) {
       const auto pr = model.centerline.ProjectNear(world.tip().position_mm, hint, 40);
       hint = pr.segment;
       r128.UpdateVertices(world.surface_vertices_mm());
-      const Image& frame = r128.Render(world.tip(), pr.arc_mm);
+      frame = &r128.Render(world.tip(), pr.arc_mm);
       const auto t2 = Clock::now();
-      lumen = detector.Detect(frame);
+      lumen = detector.Detect(*frame);
       const auto t3 = Clock::now();
       physics_ms += Ms(t0, t1);
       render_ms += Ms(t1, t2);

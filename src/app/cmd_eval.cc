@@ -2,7 +2,6 @@
 //               --out DIR [--video] [--table] [--config FILE] [--threads T]
 // colonsim table SUMMARY.json... --out DIR
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -16,15 +15,6 @@
 namespace colonsim::app {
 namespace fs = std::filesystem;
 namespace {
-
-std::atomic<bool> g_stop{false};
-
-// the first Ctrl-C asks the evaluation to stop and keep what is finished; the
-// second one kills, as usual
-void OnInterrupt(int) {
-  g_stop = true;
-  std::signal(SIGINT, SIG_DFL);
-}
 
 Config LoadRootConfig(const std::string& path) {
   if (path.empty()) {
@@ -70,7 +60,7 @@ void AddEvalCommand(CLI::App& app) {
     const Config root = LoadRootConfig(a->config);
     const auto colons = SplitComma(a->colons);
     if (colons.empty()) throw Error("--colon: give at least one colon (C0..C3 or a mesh path)");
-    std::signal(SIGINT, OnInterrupt);
+    InstallStopHandler();
     std::vector<metrics::TableEntry> entries;
     for (const auto& colon : colons) {
       EvalRequest req;
@@ -84,7 +74,7 @@ void AddEvalCommand(CLI::App& app) {
       req.video = a->video;
       req.video_size = a->video_size;
       req.threads = a->threads;
-      const EvalResult r = Evaluate(req, root, &g_stop);
+      const EvalResult r = Evaluate(req, root, &StopRequested());
       const auto* success = metrics::FindMetric(r.summary, "success");
       std::printf("%s: %d episodes, success %.2f -> %s/summary.json%s\n", colon.c_str(), r.summary.episodes,
                   success ? success->mean : 0.0, req.out_dir.c_str(), r.interrupted ? " (interrupted)" : "");
@@ -92,7 +82,7 @@ void AddEvalCommand(CLI::App& app) {
       if (r.interrupted) break;
     }
     if (a->table) WriteTables(entries, a->out);
-    if (g_stop) throw Error("interrupted: the finished episodes and their summary are kept in " + a->out);
+    if (StopRequested()) throw Error("interrupted: the finished episodes and their summary are kept in " + a->out);
   });
 
   // colonsim check SUMMARY.json --limits LIMITS.yaml: the CI regression

@@ -1,6 +1,5 @@
 // colonsim render --colon C1 --at 0.3 --size 1024 --out frame.png [--overlay]
 #include <cstdio>
-#include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -62,11 +61,6 @@ void AddRenderCommand(CLI::App& app) {
     vision::LumenDetector detector(lumen_config);
     const Image& small_img = small.Render(pose, arc);
     const vision::Lumen lumen = detector.Detect(small_img);
-    if (std::getenv("COLONSIM_DUMP128")) {
-      cv::Mat rgb(128, 128, CV_8UC3, const_cast<uint8_t*>(small_img.rgb.data())), bgr;
-      cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-      cv::imwrite(std::getenv("COLONSIM_DUMP128"), bgr);
-    }
     if (a->overlay) {
       WriteOverlayPng(a->out, img, lumen, 128, model.name + " at " + std::to_string(a->at).substr(0, 4));
     } else {

@@ -2,7 +2,6 @@
 //                [--episodes N] [--colons C0,C1,C2,C3]
 // K training runs (seeds 1..K), each evaluated on the colons, and the paper's
 // Table I layout as mean +- std over the seeds (the paper trained 10 seeds).
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -17,11 +16,6 @@ namespace colonsim::app {
 namespace fs = std::filesystem;
 namespace {
 
-std::atomic<bool> g_seeds_stop{false};
-void OnSeedsInterrupt(int) {
-  g_seeds_stop = true;
-  std::signal(SIGINT, SIG_DFL);
-}
 
 }  // namespace
 
@@ -43,7 +37,7 @@ void AddSeedsCommand(CLI::App& app) {
   s->add_option("--threads", a->threads, "eval episodes in parallel")->capture_default_str();
   s->add_option("--max-steps", a->max_steps, "cap each training (smoke tests)");
   s->callback([a] {
-    std::signal(SIGINT, OnSeedsInterrupt);
+    InstallStopHandler();
     const std::string eval_path =
         a->eval_config.empty() ? std::string(COLONSIM_ROOT) + "/configs/env.yaml" : a->eval_config;
     const auto colons = SplitComma(a->colons);
@@ -58,8 +52,8 @@ void AddSeedsCommand(CLI::App& app) {
         t.seed_override = k;
         t.max_steps = a->max_steps;
         t.resume = fs::exists(run / "latest.txt");  // a killed run continues
-        rl::Train(t, &g_seeds_stop, PlotLearningCurve);
-        if (g_seeds_stop) throw Error("interrupted: rerun the same command to continue");
+        rl::Train(t, &StopRequested(), PlotLearningCurve);
+        if (StopRequested()) throw Error("interrupted: rerun the same command to continue");
       }
       for (const auto& colon : colons) {
         EvalRequest req;
@@ -69,7 +63,7 @@ void AddSeedsCommand(CLI::App& app) {
         req.seed = static_cast<uint64_t>(k);
         req.threads = a->threads;
         req.out_dir = (run / "eval" / fs::path(colon).stem()).string();
-        const EvalResult r = Evaluate(req, Config::LoadFile(eval_path), &g_seeds_stop);
+        const EvalResult r = Evaluate(req, Config::LoadFile(eval_path), &StopRequested());
         if (r.interrupted) throw Error("interrupted: rerun the same command to continue");
         for (const auto& m : r.summary.metrics) means[fs::path(colon).stem().string()][m.name].push_back(m.mean);
       }

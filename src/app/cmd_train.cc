@@ -1,5 +1,4 @@
 // colonsim train --config configs/dvc_c0.yaml --out runs/NAME [--resume] [--seed S]
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 
@@ -11,13 +10,6 @@
 namespace colonsim::app {
 namespace fs = std::filesystem;
 namespace {
-
-std::atomic<bool> g_train_stop{false};
-
-void OnTrainInterrupt(int) {
-  g_train_stop = true;  // finish the segment, checkpoint, stop
-  std::signal(SIGINT, SIG_DFL);
-}
 
 }  // namespace
 
@@ -51,9 +43,8 @@ void AddTrainCommand(CLI::App& app) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   t->callback([opt] {
-    std::signal(SIGINT, OnTrainInterrupt);
-    std::signal(SIGTERM, OnTrainInterrupt);
-    rl::Train(*opt, &g_train_stop, PlotLearningCurve);
+    InstallStopHandler();  // finish the segment, checkpoint, stop
+    rl::Train(*opt, &StopRequested(), PlotLearningCurve);
     std::printf("run: %s\npolicy: %s/policy.ckpt\ncurve: %s/learning_curve.png\n", opt->out_dir.c_str(),
                 opt->out_dir.c_str(), opt->out_dir.c_str());
   });

@@ -133,15 +133,19 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
   std::mutex mu;
   std::atomic<int> next{0};
   std::atomic<int64_t> steps_done{0};
-  const auto t0 = std::chrono::steady_clock::now();
   const bool tty = isatty(STDERR_FILENO);
 
+  const auto t0 = std::chrono::steady_clock::now();
   auto write_files = [&] {
     std::vector<metrics::EpisodeMetrics> kept;
     for (int k = 0; k < req.episodes; ++k)
       if (finished[k]) kept.push_back(done[k]);
     metrics::WriteEpisodesCsv((fs::path(req.out_dir) / "episodes.csv").string(), kept);
     result.summary = metrics::Summarize(kept);
+    // episodes run in parallel: the run took the elapsed time, not their sum
+    result.summary.timing.total_wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    result.summary.timing.steps_per_s = result.summary.timing.total_steps / result.summary.timing.total_wall_s;
     metrics::WriteSummaryJson((fs::path(req.out_dir) / "summary.json").string(), result.summary, run);
     result.episodes = kept;
   };

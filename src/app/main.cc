@@ -1,11 +1,30 @@
 // colonsim: one headless program for simulating, evaluating and training
 // colonoscopy navigation. Every subcommand is added by src/app/cmd_*.cc.
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 
 #include "colonsim/app/commands.h"
 #include "colonsim/common/error.h"
+
+namespace colonsim::app {
+namespace {
+std::atomic<bool> g_stop{false};
+void OnStopSignal(int) {
+  g_stop = true;
+  std::signal(SIGINT, SIG_DFL);
+}
+}  // namespace
+
+const std::atomic<bool>& StopRequested() { return g_stop; }
+
+void InstallStopHandler() {
+  std::signal(SIGINT, OnStopSignal);
+  std::signal(SIGTERM, OnStopSignal);
+}
+
+}  // namespace colonsim::app
 
 int main(int argc, char** argv) {
   // llvmpipe's own render threads only add overhead at 128 px: each env

@@ -3,9 +3,16 @@
 #define COLONSIM_APP_COMMANDS_H_
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <string>
 
 namespace colonsim::app {
+
+// the flag long commands poll: set by the first Ctrl-C (or SIGTERM) after
+// InstallStopHandler, which keep what is finished and stop; a second Ctrl-C
+// kills as usual
+const std::atomic<bool>& StopRequested();
+void InstallStopHandler();
 
 // colons generate | colons info
 void AddColonsCommand(CLI::App& app);
