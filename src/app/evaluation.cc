@@ -112,8 +112,16 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
   if (req.episodes < 1) throw Error("--episodes " + std::to_string(req.episodes) + ": must be at least 1");
   const auto model = std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon(req.colon, req.centerline));
   const env::EnvConfig env_config = env::EnvConfigFromYaml(root);
-  // fail on a bad controller before any episode runs
-  MakeController(req.controller, root);
+  // every worker's env and controller is built here, on this thread: a Config
+  // (and yaml-cpp under it) must not be read from two threads at once. A bad
+  // controller fails before any episode runs.
+  const int threads = std::max(1, std::min(req.threads, req.episodes));
+  std::vector<std::unique_ptr<env::ColonEnv>> envs;
+  std::vector<std::unique_ptr<control::Controller>> controllers;
+  for (int t = 0; t < threads; ++t) {
+    controllers.push_back(MakeController(req.controller, root));
+    envs.push_back(std::make_unique<env::ColonEnv>(model, env_config));
+  }
   root.CheckAllUsed();
   std::error_code ec;
   fs::create_directories(req.out_dir, ec);
@@ -150,9 +158,9 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
     result.episodes = kept;
   };
 
-  auto worker = [&] {
-    env::ColonEnv env(model, env_config);
-    auto controller = MakeController(req.controller, root);
+  auto worker = [&](int t) {
+    env::ColonEnv& env = *envs[t];
+    control::Controller& controller = *controllers[t];
     for (int k = next++; k < req.episodes; k = next++) {
       if (stop && stop->load()) return;
       std::unique_ptr<VideoWriter> video;
@@ -169,7 +177,7 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
                      env_config.image_size, caption);
       };
       const uint64_t seed = env::EpisodeSeed(req.seed, 0, k);
-      metrics::Episode ep = RunEpisode(env, *controller, k, seed, stop, on_step);
+      metrics::Episode ep = RunEpisode(env, controller, k, seed, stop, on_step);
       if (ep.end == metrics::EpisodeEnd::kInterrupted) return;
       metrics::WriteTrajectoryCsv(metrics::TrajectoryPath(req.out_dir, k), ep.steps);
       std::lock_guard<std::mutex> lock(mu);
@@ -180,9 +188,8 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
     }
   };
 
-  const int threads = std::max(1, std::min(req.threads, req.episodes));
   std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker, t);
   // a status line while the workers run: every 0.5 s on a terminal, every
   // 10 s in a log
   const double interval_s = tty ? 0.5 : 10.0;

@@ -1,6 +1,7 @@
 // Strict YAML configs: every key a module reads is declared where it is read,
 // with its default and range; a key nobody read is an error (a typo must not
-// silently fall back to a default).
+// silently fall back to a default). Not thread-safe, even for reads (reads
+// record the key as used): read configs on one thread, hand structs to workers.
 #ifndef COLONSIM_COMMON_CONFIG_H_
 #define COLONSIM_COMMON_CONFIG_H_
 
