@@ -11,7 +11,8 @@ EnvConfig EnvConfigFromYaml(const Config& root) {
   c.insertion_mm_s = e.GetDouble("insertion_mm_s", c.insertion_mm_s, 0, 100);
   c.rotation_deg_s = e.GetDouble("rotation_deg_s", c.rotation_deg_s, 0, 360);
   c.caecum_margin_mm = e.GetDouble("caecum_margin_mm", c.caecum_margin_mm, 1, 200);
-  c.start_arc_mm = e.GetDouble("start_arc_mm", c.start_arc_mm, 0, 500);
+  c.insertion_needs_lumen = e.GetBool("insertion_needs_lumen", c.insertion_needs_lumen);
+  c.start_arc_mm = e.GetDouble("start_arc_mm", c.start_arc_mm, 0, 2000);
   c.back_at_start_advance_mm = e.GetDouble("back_at_start_advance_mm", c.back_at_start_advance_mm, 0, 500);
   c.failure_perforations = e.GetInt("failure_perforations", c.failure_perforations, 1, 1000000);
   c.failure_displacement_mm = e.GetDouble("failure_displacement_mm", c.failure_displacement_mm, 30, 1000);

@@ -125,11 +125,14 @@ void World::Impl::ApplyDrive(const TipCommand& cmd, double h) {
   const double f_max = d.max_force_n * kNewton;
   const double relax = std::exp(-h / d.lead_relax_s);
   lead_mm = lead_mm * relax + h * (v_cmd - v);
+  // the sideways part of the lead is weaker: a wall it presses slides it along
+  lead_mm -= (1.0 - d.lateral_hold) * (lead_mm - lead_mm.dot(fwd) * fwd);
   const double lead_max = f_max / (m * k);  // no wind-up past the force bound
   if (lead_mm.norm() > lead_max) lead_mm *= lead_max / lead_mm.norm();
   const Eigen::Vector3d v_new = (v + h * (k * lead_mm + k * h * v_cmd + c * v_cmd)) /
                                 (1 + h * c + h * h * k);
   Eigen::Vector3d force = m * (v_new - v) / h;
+  force -= (1.0 - d.lateral_hold) * (force - force.dot(fwd) * fwd);
   if (force.norm() > f_max) force *= f_max / force.norm();
   capsule->applyCentralForce(ToBt(force));
 
@@ -249,12 +252,24 @@ void World::Impl::Recover(const CapsuleState& s) {
   // (keeping the sense the capsule was looking), at rest
   const geometry::CenterlineProjection pc =
       model.centerline.ProjectNear(s.center, safe_segment, kRecoverWindow);
-  hint_segment = safe_segment = pc.segment;
+  // the sense (towards the caecum or back) is judged where the capsule is:
+  // past a bend the safe place's tangent can point more than 90 deg away
+  const geometry::CenterlineProjection here =
+      model.centerline.ProjectNear(s.center, hint_segment, kProjectWindow);
+  // whole capsule clear of the closed ends (backed into the rectum, the
+  // projection lies within a capsule length of the end)
+  const auto& cl = model.centerline;
+  const double clear = half_segment_mm + radius_mm + 2.0;
+  const double arc = std::clamp(pc.arc_mm, std::min(clear, 0.5 * cl.length_mm()),
+                                std::max(cl.length_mm() - clear, 0.5 * cl.length_mm()));
+  const geometry::CenterlineProjection at =
+      arc == pc.arc_mm ? pc : cl.ProjectNear(cl.PointAt(arc), pc.segment, kRecoverWindow + 40);
+  hint_segment = safe_segment = at.segment;
   const Eigen::Vector3d fwd = s.Forward();
-  const Eigen::Vector3d want = fwd.dot(pc.tangent) >= 0 ? pc.tangent : Eigen::Vector3d(-pc.tangent);
+  const Eigen::Vector3d want = fwd.dot(here.tangent) >= 0 ? at.tangent : Eigen::Vector3d(-at.tangent);
   const Eigen::Quaterniond q =
       (Eigen::Quaterniond::FromTwoVectors(fwd, want) * s.orientation).normalized();
-  WriteCapsule(pc.point_mm, q);
+  WriteCapsule(at.point_mm, q);
   lead_mm.setZero();
   lead_rad.setZero();
   for (int l : dynamic_local) patch->m_nodes[l].m_v.setZero();

@@ -26,6 +26,7 @@ WorldConfig FromConfig(const Config& config) {
   dr.lead_relax_s = d.GetDouble("lead_relax_s", dr.lead_relax_s, 1e-3, 100);
   dr.position_bandwidth_rad_s =
       d.GetDouble("position_bandwidth_rad_s", dr.position_bandwidth_rad_s, 1, 1000);
+  dr.lateral_hold = d.GetDouble("lateral_hold", dr.lateral_hold, 0, 1);
   dr.rotation_bandwidth_rad_s =
       d.GetDouble("rotation_bandwidth_rad_s", dr.rotation_bandwidth_rad_s, 1, 1000);
 

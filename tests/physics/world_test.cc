@@ -158,6 +158,63 @@ uint64_t Fingerprint(const World& w) {
   return h;
 }
 
+// an L-shaped tube: 150 mm straight, a 110 deg bend of 27 mm centreline
+// radius (C0's rectosigmoid), 150 mm straight; radius 21 mm (sigmoid)
+geometry::ColonModel SharpBend() {
+  std::vector<Eigen::Vector3d> path;
+  for (double x = 0; x < 150; x += 2) path.emplace_back(x, 0, 0);
+  const double r = 27, turn = 110 * M_PI / 180;
+  for (double a = 0; a < turn; a += 2 / r) path.emplace_back(150 + r * std::sin(a), r * (1 - std::cos(a)), 0);
+  const Eigen::Vector3d end(150 + r * std::sin(turn), r * (1 - std::cos(turn)), 0);
+  const Eigen::Vector3d dir(std::cos(turn), std::sin(turn), 0);
+  for (double t = 0; t <= 150; t += 2) path.push_back(end + t * dir);
+  return testing::Tube(path, 21.0);
+}
+
+// steers the tip at the centreline 30 mm ahead at up to 30 deg/s (an
+// oracle), inserting at 10 mm/s, until it is 60 mm past the bend or time runs out
+struct BendRun {
+  double furthest_arc_mm = 0;
+  int perforations = 0;
+};
+BendRun SteerThroughBend(const WorldConfig& config) {
+  const geometry::ColonModel tube = SharpBend();
+  World w(tube, config);
+  w.Reset(testing::PoseAtArc(tube, 80));
+  BendRun run;
+  const double goal = 150 + 27 * 110 * M_PI / 180 + 60;
+  for (int i = 0; i < 900 && run.furthest_arc_mm < goal; ++i) {
+    const geometry::Pose tip = w.tip();
+    const double arc = tube.centerline.Project(tip.position_mm).arc_mm;
+    run.furthest_arc_mm = std::max(run.furthest_arc_mm, arc);
+    const Eigen::Vector3d d = tube.centerline.PointAt(arc + 30) - tip.position_mm;
+    const double ex = std::atan2(d.dot(tip.Right()), d.dot(tip.Forward()));
+    const double ey = std::atan2(d.dot(tip.Down()), d.dot(tip.Forward()));
+    const double rate = 30 * M_PI / 180, dead = 3 * M_PI / 180;
+    TipCommand c;
+    c.insertion_mm_s = 10;
+    c.yaw_rad_s = ex > dead ? rate : ex < -dead ? -rate : 0;
+    c.pitch_rad_s = ey > dead ? -rate : ey < -dead ? rate : 0;  // view down = negative about x
+    w.Step(c, kDt);
+  }
+  run.perforations = w.wall().perforations;
+  return run;
+}
+
+TEST(WorldTest, SteeredCapsuleSlidesRoundASharpBend) {
+  // the default drive lets the wall slide the capsule sideways: it follows
+  // the bend without perforating
+  const BendRun soft = SteerThroughBend(WorldConfig{});
+  EXPECT_GT(soft.furthest_arc_mm, 150 + 27 * 110 * M_PI / 180 + 50);
+  EXPECT_EQ(soft.perforations, 0);
+  // a magnet that holds the capsule sideways as hard as along its axis pins
+  // it against the outer wall, which it then perforates
+  WorldConfig stiff;
+  stiff.drive.lateral_hold = 1.0;
+  const BendRun held = SteerThroughBend(stiff);
+  EXPECT_GT(held.perforations, 0);
+}
+
 // a deterministic pseudo-random command sequence (no global RNG)
 TipCommand RandomCommand(uint64_t& state) {
   auto next = [&]() {
@@ -272,6 +329,7 @@ TEST(WorldConfigTest, ShippedWorldYamlIsTheDefaults) {
   EXPECT_EQ(w.substeps, d.substeps);
   EXPECT_DOUBLE_EQ(w.drive.max_force_n, d.drive.max_force_n);
   EXPECT_DOUBLE_EQ(w.drive.max_torque_n_mm, d.drive.max_torque_n_mm);
+  EXPECT_DOUBLE_EQ(w.drive.lateral_hold, d.drive.lateral_hold);
   EXPECT_DOUBLE_EQ(w.wall.support_pa_per_mm, d.wall.support_pa_per_mm);
   EXPECT_DOUBLE_EQ(w.wall.friction, d.wall.friction);
   EXPECT_DOUBLE_EQ(w.wall.open_radius_mm, d.wall.open_radius_mm);

@@ -11,6 +11,7 @@
 //     max_torque_n_mm: 20.0          # N mm, steering torque bound (ours)
 //     lead_relax_s: 0.3              # s, the magnet's lead decays, it stops pushing (ours)
 //     position_bandwidth_rad_s: 150  # rad/s, magnet pull in position (ours)
+//     lateral_hold: 0.2              # -, fraction of the pull sideways (ours)
 //     rotation_bandwidth_rad_s: 150  # rad/s, magnet pull in orientation (ours)
 //   wall:
 //     support_pa_per_mm: 110         # Pa per mm, rest-shape spring of mobile parts (ours)

@@ -28,6 +28,7 @@ struct DriveSpec {
   double max_torque_n_mm = 20.0;         // bound on the steering torque (1.1 N at 18 mm)
   double lead_relax_s = 0.3;             // the magnet's lead decays at zero command (it stops pushing)
   double position_bandwidth_rad_s = 150; // pull in position (along the axis and sideways): m w^2
+  double lateral_hold = 0.2;             // fraction of that pull sideways: less lets the wall slide the capsule round a bend
   double rotation_bandwidth_rad_s = 150; // pull in orientation: stiffness I w^2
 };
 
