@@ -21,6 +21,7 @@ reward:
   lost_reward: -1               # per step with no lumen detected (paper; authors' code: -3)
   caecum_reward: 10             # at the caecum, ends the episode (paper; authors' code: 5000)
   back_at_start_reward: -10     # back at the start, ends the episode (paper; authors' code: none)
+  progress_reward_per_mm: 0     # per mm of centreline reached for the first time (ours; paper: 0)
   failure_reward: 0             # added on failure (ours: the paper gives none)
 rule_based:
   beta_per_px: 0.0625           # eq. (1) gain, action units per px of error at 128 px (ours)

@@ -106,10 +106,13 @@ StepResult ColonEnv::Step(const Action& action) {
   ++info_.step;
   info_.time_s = info_.step * config_.dt_s();
   info_.insertion_mm_s = cmd.insertion_mm_s;
+  const double len = model_->centerline.length_mm();
+  const double reached_mm = info_.max_progress * len;
   Observe();
 
   r.reward = CentringReward(info_.lumen);
-  const double len = model_->centerline.length_mm();
+  // new ground only: driving back and forth earns nothing
+  r.reward += config_.reward.progress_reward_per_mm * (info_.max_progress * len - reached_mm);
   if (info_.arc_mm >= len - config_.caecum_margin_mm) {
     r.end = EndReason::kCaecum;
     r.reward += config_.reward.caecum_reward;

@@ -26,6 +26,8 @@ EnvConfig EnvConfigFromYaml(const Config& root) {
   c.reward.caecum_reward = r.GetDouble("caecum_reward", c.reward.caecum_reward, 0, 1e6);
   c.reward.back_at_start_reward = r.GetDouble("back_at_start_reward", c.reward.back_at_start_reward, -1e6, 0);
   c.reward.failure_reward = r.GetDouble("failure_reward", c.reward.failure_reward, -1e6, 0);
+  c.reward.progress_reward_per_mm =
+      r.GetDouble("progress_reward_per_mm", c.reward.progress_reward_per_mm, 0, 100);
 
   c.physics = physics::FromConfig(root.Section("physics"));
   c.camera = render::CameraConfigFromYaml(root.Section("camera"));

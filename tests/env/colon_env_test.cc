@@ -37,6 +37,29 @@ TEST(ColonEnvTest, RewardFollowsTheEquationCaseByCase) {
   EXPECT_DOUBLE_EQ(authors.CentringReward(vision::Lumen{}), -3.0);
 }
 
+TEST(ColonEnvTest, ProgressRewardPaysNewGroundOnly) {
+  EnvConfig c;
+  c.reward.progress_reward_per_mm = 0.5;
+  ColonEnv env(C0(), c);
+  env.Reset(4);
+  const double len = C0()->centerline.length_mm();
+  // driving in: the reward beyond the centring term sums to 0.5 per mm of
+  // centreline newly reached
+  const double start = env.info().max_progress * len;
+  double extra = 0;
+  for (int k = 0; k < 45; ++k) {
+    const StepResult r = env.Step(Action{});
+    extra += r.reward - env.CentringReward(env.info().lumen);
+  }
+  const double reached = env.info().max_progress * len;
+  EXPECT_GT(reached - start, 10.0);
+  EXPECT_NEAR(extra, 0.5 * (reached - start), 1e-9);
+  // back over ground already reached: nothing beyond the centring term
+  env.PlaceTip(render::CenterlineView(C0()->centerline, env.info().arc_mm - 8));
+  const StepResult back = env.Step(Action{});
+  EXPECT_NEAR(back.reward, env.CentringReward(env.info().lumen), 1e-9);
+}
+
 TEST(ColonEnvTest, TipAtTheCaecumEndsWithTheBonus) {
   ColonEnv env(C0(), EnvConfig{});
   env.Reset(1);

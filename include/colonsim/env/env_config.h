@@ -17,6 +17,7 @@ struct RewardConfig {
   double caecum_reward = 10.0;        // bonus at the caecum, ends the episode (paper; authors' code: 5000)
   double back_at_start_reward = -10.0;  // penalty when back at the start, ends it (paper; authors' code: 0)
   double failure_reward = 0.0;        // added when the episode fails (ours: the paper gives none)
+  double progress_reward_per_mm = 0.0;  // per mm of centreline reached for the first time (ours; paper: 0)
 };
 
 struct EnvConfig {
