@@ -8,4 +8,4 @@ threshold_rel: 0.3       # -, threshold = dark end + this x (crop mean - dark en
 threshold_min: 8.0      # grey, lower clamp of the threshold (ours; a nearly black frame still segments its darkest part)
 threshold_max: 40.0     # grey, upper clamp: a lumen is dark in absolute terms (authors: fixed 0.1 = 25.5 grey)
 min_area: 0.012         # fraction of the crop's area; authors: > 100 px at 84x84 = 1.8% of the crop, ours a bit lower for far lumens
-max_contrast: 0.5       # -, region mean grey must be below this x the rest of the crop's mean (the "distinct" test, ours)
+max_contrast: 0.6       # -, region mean grey must be below this x the rest of the crop's mean (the "distinct" test, ours; 0.5 missed the dim lumen round a bend: an oracle steering C0 with the paper's insertion rule stalled at 12%, with 0.6 it got to 78%)

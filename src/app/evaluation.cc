@@ -80,7 +80,8 @@ std::string Eta(double seconds) {
 
 metrics::Episode RunEpisode(env::ColonEnv& env, control::Controller& controller, int index, uint64_t seed,
                             const std::atomic<bool>* stop,
-                            const std::function<void(const env::ColonEnv&)>& on_step) {
+                            const std::function<void(const env::ColonEnv&)>& on_step,
+                            control::Supervisor* supervisor) {
   const auto t0 = std::chrono::steady_clock::now();
   metrics::Episode ep;
   ep.index = index;
@@ -90,14 +91,19 @@ metrics::Episode RunEpisode(env::ColonEnv& env, control::Controller& controller,
   ep.steps.reserve(std::min(env.config().horizon_steps, 20000));
   env.Reset(seed);
   controller.Reset(seed);
+  if (supervisor) supervisor->Reset();
   for (;;) {
     if (stop && stop->load()) {
       ep.end = metrics::EpisodeEnd::kInterrupted;
       break;
     }
-    const env::Action a = controller.Act(env.observation(), env.info().lumen);
+    // the controller acts every step, also while the user drives, so a
+    // policy's memory keeps up with what it sees
+    env::Action a = controller.Act(env.observation(), env.info().lumen);
+    if (supervisor) a = supervisor->Filter(env, a);
     const env::StepResult r = env.Step(a);
     ep.steps.push_back(Record(env.info(), a, r.reward));
+    if (supervisor) ep.steps.back().supervision = static_cast<int>(supervisor->mode());
     if (on_step) on_step(env);
     if (r.done) {
       ep.end = ToMetricsEnd(r.end);
@@ -118,9 +124,13 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
   const int threads = std::max(1, std::min(req.threads, req.episodes));
   std::vector<std::unique_ptr<env::ColonEnv>> envs;
   std::vector<std::unique_ptr<control::Controller>> controllers;
+  std::vector<std::unique_ptr<control::Supervisor>> supervisors;
+  const control::SupervisionConfig sup = control::SupervisionConfigFromYaml(root.Section("supervision"));
+  const int search_steps = req.controller == "rule-based" ? sup.search_steps_rule_based : sup.search_steps;
   for (int t = 0; t < threads; ++t) {
     controllers.push_back(MakeController(req.controller, root));
     envs.push_back(std::make_unique<env::ColonEnv>(model, env_config));
+    if (req.supervised) supervisors.push_back(std::make_unique<control::Supervisor>(sup, search_steps));
   }
   root.CheckAllUsed();
   std::error_code ec;
@@ -177,7 +187,8 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
                      env_config.image_size, caption);
       };
       const uint64_t seed = env::EpisodeSeed(req.seed, 0, k);
-      metrics::Episode ep = RunEpisode(env, controller, k, seed, stop, on_step);
+      metrics::Episode ep =
+          RunEpisode(env, controller, k, seed, stop, on_step, req.supervised ? supervisors[t].get() : nullptr);
       if (ep.end == metrics::EpisodeEnd::kInterrupted) return;
       metrics::WriteTrajectoryCsv(metrics::TrajectoryPath(req.out_dir, k), ep.steps);
       std::lock_guard<std::mutex> lock(mu);

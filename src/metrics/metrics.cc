@@ -33,6 +33,8 @@ const std::vector<MetricField>& Fields() {
       {"sim_time_s", [](const EpisodeMetrics& m) { return m.sim_time_s; }},
       {"path_mm", [](const EpisodeMetrics& m) { return m.path_mm; }},
       {"max_wall_mm", [](const EpisodeMetrics& m) { return m.max_wall_mm; }},
+      {"overrides", [](const EpisodeMetrics& m) { return m.overrides; }},
+      {"demands", [](const EpisodeMetrics& m) { return m.demands; }},
       {"mean_reward", [](const EpisodeMetrics& m) { return m.mean_reward; }},
       {"return", [](const EpisodeMetrics& m) { return m.episode_return; }},
   };
@@ -122,7 +124,12 @@ EpisodeMetrics ComputeMetrics(const Episode& episode, const MetricsOptions& opti
   int perforations = 0;
   std::vector<Eigen::Vector3d> positions;
   positions.reserve(s.size());
+  int previous_supervision = 0;
   for (const StepRecord& r : s) {
+    // an intervention is a switch from the controller to the user
+    if (previous_supervision == 0 && r.supervision == 1) ++m.overrides;
+    if (previous_supervision == 0 && r.supervision == 2) ++m.demands;
+    previous_supervision = r.supervision;
     if (r.detected) {
       ld_sum += r.ld;
       ++detected;

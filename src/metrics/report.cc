@@ -24,7 +24,8 @@ const std::vector<std::string>& TrajectoryColumns() {
   static const std::vector<std::string> kColumns = {
       "time_s", "x_mm",   "y_mm",        "z_mm",         "qw",       "qx",
       "qy",     "qz",     "ld",          "detected",     "a_pitch",  "a_yaw",
-      "a_roll", "reward", "max_wall_mm", "perforations", "progress", "insertion_mm_s"};
+      "a_roll", "reward", "max_wall_mm", "perforations", "progress", "insertion_mm_s",
+      "supervision"};
   return kColumns;
 }
 
@@ -167,7 +168,8 @@ std::string TrajectoryCsvText(const std::vector<StepRecord>& steps) {
     out.append(",").append(FormatDouble(r.max_wall_displacement_mm));
     out.append(",").append(std::to_string(r.perforations));
     out.append(",").append(FormatDouble(r.progress));
-    out.append(",").append(FormatDouble(r.insertion_mm_s)).append("\n");
+    out.append(",").append(FormatDouble(r.insertion_mm_s));
+    out.append(",").append(std::to_string(r.supervision)).append("\n");
   }
   return out;
 }
@@ -182,12 +184,12 @@ std::vector<StepRecord> ReadTrajectoryCsv(const std::string& path) {
   if (!std::getline(in, line))
     throw Error(path + ": empty file; hint: expected a trajectory_<k>.csv from colonsim eval");
   const std::vector<std::string> header = SplitCsv(line);
-  // column index of every known name; insertion_mm_s is optional (newest column)
+  // column index of every known name; the newest columns are optional
   std::vector<int> col(TrajectoryColumns().size(), -1);
   for (size_t c = 0; c < TrajectoryColumns().size(); ++c) {
     for (size_t h = 0; h < header.size(); ++h)
       if (header[h] == TrajectoryColumns()[c]) col[c] = static_cast<int>(h);
-    if (col[c] < 0 && TrajectoryColumns()[c] != "insertion_mm_s")
+    if (col[c] < 0 && TrajectoryColumns()[c] != "insertion_mm_s" && TrajectoryColumns()[c] != "supervision")
       throw Error(path + ": no column '" + TrajectoryColumns()[c] +
                   "'; hint: expected a trajectory_<k>.csv from colonsim eval");
   }
@@ -217,6 +219,7 @@ std::vector<StepRecord> ReadTrajectoryCsv(const std::string& path) {
     r.perforations = static_cast<int>(v[15]);
     r.progress = v[16];
     r.insertion_mm_s = v[17];
+    r.supervision = static_cast<int>(v[18]);
     steps.push_back(r);
   }
   return steps;

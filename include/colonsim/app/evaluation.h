@@ -11,6 +11,7 @@
 
 #include "colonsim/common/config.h"
 #include "colonsim/control/controller.h"
+#include "colonsim/control/supervisor.h"
 #include "colonsim/env/colon_env.h"
 #include "colonsim/metrics/metrics.h"
 
@@ -30,6 +31,7 @@ struct EvalRequest {
   bool video = false;            // the first episode's 1024 view as a video
   int video_size = 1024;
   int threads = 1;               // episodes run in parallel, one env each
+  bool supervised = false;       // the paper's supervision protocol with a simulated user
 };
 
 struct EvalResult {
@@ -43,10 +45,12 @@ std::vector<std::string> SplitComma(const std::string& s);
 
 // runs one episode: the env is reset with `seed`, the controller acts until
 // the episode ends or `stop` is set (then the end is kInterrupted); `on_step`
-// (may be empty) sees the env after every step, for videos
+// (may be empty) sees the env after every step, for videos; `supervisor`
+// (may be null) switches between the controller and a simulated user
 metrics::Episode RunEpisode(env::ColonEnv& env, control::Controller& controller, int index, uint64_t seed,
                             const std::atomic<bool>* stop,
-                            const std::function<void(const env::ColonEnv&)>& on_step);
+                            const std::function<void(const env::ColonEnv&)>& on_step,
+                            control::Supervisor* supervisor = nullptr);
 
 // the whole evaluation of one colon, writing episodes.csv, trajectory_<k>.csv,
 // trajectory.png, summary.json (and the video) into out_dir as it goes, with

@@ -25,6 +25,8 @@ struct StepRecord {
   int perforations = 0;                 // cumulative count of distinct perforation events
   double progress = 0;                  // centreline arc of the tip / centreline length, [0,1]
   double insertion_mm_s = 0;            // commanded insertion speed this step
+  int supervision = 0;                  // who drove: 0 the controller, 1 the user after an override,
+                                        // 2 the user after the controller asked (control::Supervisor)
 };
 
 enum class EpisodeEnd { kCaecum, kBackAtStart, kHorizon, kFailure, kInterrupted };

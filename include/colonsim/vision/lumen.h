@@ -27,7 +27,7 @@ struct LumenConfig {
   double threshold_min = 8.0;    // ... but at least this (grey levels, 0-255) ...
   double threshold_max = 40.0;   // ... and at most this: a lumen is dark in absolute terms
   double min_area = 0.012;       // smallest region, fraction of the crop's area
-  double max_contrast = 0.5;     // region mean grey / mean grey of the rest of the crop must be below
+  double max_contrast = 0.6;     // region mean grey / mean grey of the rest of the crop must be below
 };
 
 // reads a lumen section (keys as in configs/lumen.yaml); throws Error on bad values
