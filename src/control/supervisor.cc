@@ -40,6 +40,7 @@ env::Action Supervisor::UserAction(const env::ColonEnv& env) const {
   const double ey = std::atan2(d.dot(info.tip.Down()), d.dot(info.tip.Forward()));
   const double dead = config_.deadband_deg * M_PI / 180.0;
   env::Action a;
+  a.manual_insertion = true;
   a.yaw = ex > dead ? 1 : ex < -dead ? -1 : 0;
   a.pitch = ey > dead ? 1 : ey < -dead ? -1 : 0;
   return a;

@@ -101,7 +101,8 @@ StepResult ColonEnv::Step(const Action& action) {
   cmd.pitch_rad_s = -rate * clamp1(action.pitch);
   cmd.yaw_rad_s = rate * clamp1(action.yaw);
   cmd.roll_rad_s = rate * clamp1(action.roll);
-  cmd.insertion_mm_s = info_.lumen.detected || !config_.insertion_needs_lumen ? config_.insertion_mm_s : 0.0;
+  const bool insert = info_.lumen.detected || !config_.insertion_needs_lumen || action.manual_insertion;
+  cmd.insertion_mm_s = insert ? config_.insertion_mm_s : 0.0;
   world_.Step(cmd, config_.dt_s());
   ++info_.step;
   info_.time_s = info_.step * config_.dt_s();

@@ -22,6 +22,9 @@ namespace colonsim::env {
 // turns it right (image +x), roll +1 turns the image clockwise.
 struct Action {
   double pitch = 0, yaw = 0, roll = 0;
+  // a person at the joystick inserts whether or not the detector sees the
+  // lumen (the supervision protocol's manual control); agents never set it
+  bool manual_insertion = false;
 };
 
 enum class EndReason { kNone, kCaecum, kBackAtStart, kHorizon, kFailure };
