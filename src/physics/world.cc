@@ -161,16 +161,17 @@ void World::Impl::ApplyDrive(const TipCommand& cmd, double h) {
 
 void World::Impl::RelaxKinematic(double dt) {
   const double keep = std::exp(-dt / cfg.wall.relax_time_s);
-  std::vector<int> still;
-  still.reserve(relaxing.size());
-  for (int g : relaxing) {
+  // compacted in place: the step allocates nothing
+  size_t kept = 0;
+  for (size_t i = 0; i < relaxing.size(); ++i) {
+    const int g = relaxing[i];
     Eigen::Vector3d disp = (pos[g] - wall.rest_mm[g]) * keep;
     if (disp.norm() < kRestEpsMm || !Finite(disp)) {
       pos[g] = wall.rest_mm[g];
       relaxing_flag[g] = 0;
     } else {
       pos[g] = wall.rest_mm[g] + disp;
-      still.push_back(g);
+      relaxing[kept++] = g;
     }
     surface[g] = pos[g].cast<float>();
     if (local[g] >= 0) {  // pinned in the patch: Bullet follows
@@ -179,7 +180,7 @@ void World::Impl::RelaxKinematic(double dt) {
       n.m_v.setZero();
     }
   }
-  relaxing.swap(still);
+  relaxing.resize(kept);
 }
 
 bool World::Impl::GuardLumen() {

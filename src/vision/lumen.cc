@@ -31,7 +31,7 @@ LumenConfig LumenConfigFromYaml(const Config& cfg) {
 struct LumenDetector::Impl {
   LumenConfig config;
   int width = 0, height = 0;
-  cv::Mat grey, blurred;
+  cv::Mat grey, blurred, sums;  // sums: integral image (cv::blur allocates on every call)
   std::vector<uint8_t> crop;     // 1 inside the circular crop
   int crop_pixels = 0;
   int blur = 1;
@@ -87,7 +87,23 @@ Lumen LumenDetector::Detect(const Image& rgb) {
   cv::cvtColor(in, m.grey, cv::COLOR_RGB2GRAY);
   const cv::Mat* g = &m.grey;
   if (m.blur > 1) {
-    cv::blur(m.grey, m.blurred, cv::Size(m.blur, m.blur));
+    // box mean from the integral image, the window clipped at the border
+    // (as cv::blur with BORDER_REPLICATE is not: clipping keeps dark edges dark)
+    cv::integral(m.grey, m.sums, CV_32S);
+    m.blurred.create(h, w, CV_8U);
+    const int half = m.blur / 2;
+    for (int y = 0; y < h; ++y) {
+      const int y0 = std::max(0, y - half), y1 = std::min(h, y + half + 1);
+      const int32_t* top = m.sums.ptr<int32_t>(y0);
+      const int32_t* bottom = m.sums.ptr<int32_t>(y1);
+      uint8_t* out = m.blurred.ptr<uint8_t>(y);
+      for (int x = 0; x < w; ++x) {
+        const int x0 = std::max(0, x - half), x1 = std::min(w, x + half + 1);
+        const int32_t s = bottom[x1] - bottom[x0] - top[x1] + top[x0];
+        const int area = (y1 - y0) * (x1 - x0);
+        out[x] = static_cast<uint8_t>((s + area / 2) / area);
+      }
+    }
     g = &m.blurred;
   }
   const uint8_t* px = g->ptr<uint8_t>(0);  // continuous: created by OpenCV at w x h

@@ -1,0 +1,52 @@
+// The env's hot path: malloc is interposed for this test binary and counted
+// around Step. Between two rebuilds of the physics patch (every
+// wall.patch_recentre_mm of travel) a step allocates nothing of its own: all
+// it allocates is what Mesa's llvmpipe allocates inside a draw (its scene
+// bins), measured here on a second renderer drawing the same view.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+
+#include "colonsim/env/colon_env.h"
+#include "colonsim/geometry/generator.h"
+#include "colonsim/render/renderer.h"
+
+extern "C" void* __libc_malloc(size_t);
+namespace {
+std::atomic<long> g_mallocs{0};
+}  // namespace
+// glibc lets an executable interpose malloc; free/realloc stay glibc's
+extern "C" void* malloc(size_t n) {
+  g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+
+namespace colonsim::env {
+namespace {
+
+TEST(EnvAllocTest, StepsBetweenPatchRebuildsDoNotAllocate) {
+  auto model = std::make_shared<const geometry::ColonModel>(
+      geometry::GenerateColon(geometry::NamedColonParams(0), "C0"));
+  ColonEnv env(model, EnvConfig{});
+  env.Reset(1);
+  // warm-up: first frames create the renderer's and detector's buffers
+  for (int k = 0; k < 5; ++k) env.Step(Action{0, 1, 0});
+  render::Renderer driver(model->mesh, model->vertex_arc_mm, 128, 128, EnvConfig{}.camera);
+  driver.Render(env.info().tip, env.info().arc_mm);
+  // 30 steps at 10 mm/s are 10 mm: inside one patch (rebuilt every 20 mm)
+  long steps = 0, draws = 0;
+  for (int k = 0; k < 30; ++k) {
+    long before = g_mallocs.load();
+    env.Step(Action{k % 3 - 1.0, 0, 1});
+    steps += g_mallocs.load() - before;
+    before = g_mallocs.load();
+    driver.Render(env.info().tip, env.info().arc_mm);
+    draws += g_mallocs.load() - before;
+  }
+  std::printf("mallocs in 30 steps: %ld, in 30 draws alone: %ld\n", steps, draws);
+  EXPECT_LE(steps, draws);
+}
+
+}  // namespace
+}  // namespace colonsim::env
