@@ -1,0 +1,20 @@
+# DVC_C0+C1 with the progress reward of configs/dvc_c0_progress.yaml (ours): 1M
+# steps on C0, then 500k on C1 from that policy (Pore et al.). Its first 1M
+# steps are those of dvc_c0_progress.yaml (same seed, schedule over 1.5M), so
+# a copy of that run's 1M checkpoint resumes straight into the C1 stage.
+ppo:
+  num_envs: 4                   # envs stepped together (ours: 2 per core)
+  env_threads: 2                # vectorised env worker threads (ours)
+  checkpoint_every_steps: 100000  # env steps between checkpoints (ours)
+  seed: 1                       # run seed (ours)
+reward:
+  progress_reward_per_mm: 1.0   # per mm of new centreline reached (ours; paper: 0)
+net:
+  input_size: 128               # px (paper)
+stages:
+  - name: C0
+    colons: C0                  # (paper)
+    steps: 1000000              # env steps (paper)
+  - name: C1
+    colons: C1                  # (paper)
+    steps: 500000               # env steps (paper)
