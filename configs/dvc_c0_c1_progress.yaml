@@ -1,4 +1,4 @@
-# DVC_C0+C1 with the progress reward of configs/dvc_c0_progress.yaml (ours): 1M
+# DVC_C0+C1 with the training aids of configs/dvc_c0_progress.yaml (ours): 1M
 # steps on C0, then 500k on C1 from that policy (Pore et al.). Its first 1M
 # steps are those of dvc_c0_progress.yaml (same seed, schedule over 1.5M), so
 # a copy of that run's 1M checkpoint resumes straight into the C1 stage.
@@ -7,6 +7,9 @@ ppo:
   env_threads: 2                # vectorised env worker threads (ours)
   checkpoint_every_steps: 100000  # env steps between checkpoints (ours)
   seed: 1                       # run seed (ours)
+env:
+  random_start_fraction: 0.8    # -, starts anywhere up to 80% of the centreline (ours; paper: rectum)
+  reversal_end_mm: 50           # mm, turning back this far ends the episode as back at the start (ours)
 reward:
   progress_reward_per_mm: 1.0   # per mm of new centreline reached (ours; paper: 0)
 net:

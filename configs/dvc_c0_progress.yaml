@@ -1,5 +1,10 @@
-# DVC_C0 with a progress reward (ours): the paper's agent and reward, plus 1 per mm of
-# centreline reached for the first time, so that driving back earns less than driving on.
+# DVC_C0 with our training aids (the paper's agent, PPO and reward otherwise):
+# 1 per mm of centreline reached for the first time, starts anywhere in the
+# first 80% of the colon, and an end as "back at the start" 50 mm behind the
+# furthest point. With the paper's reward alone (plus the progress term) the
+# agent learned to turn round at the sigmoid: the lumen behind it is easy to
+# centre, and -10 at the rectum hundreds of steps later is discounted away.
+# Evaluation uses the paper's task (configs/env.yaml) whatever this file says.
 # Sections env, reward, physics, camera and lumen take the keys of
 # configs/env.yaml, world.yaml, camera.yaml and lumen.yaml (defaults apply).
 ppo:
@@ -23,6 +28,9 @@ ppo:
   checkpoint_every_steps: 100000  # env steps between checkpoints (ours)
   learner_threads: 2            # threads of the network's forward/backward (ours)
   seed: 1                       # run seed (ours)
+env:
+  random_start_fraction: 0.8    # -, starts anywhere up to 80% of the centreline (ours; paper: rectum)
+  reversal_end_mm: 50           # mm, turning back this far ends the episode as back at the start (ours)
 reward:
   progress_reward_per_mm: 1.0   # per mm of new centreline reached (ours; paper: 0): ~0.33 a step at 10 mm/s
 net:

@@ -11,6 +11,8 @@ env:
   caecum_margin_mm: 30          # mm, caecum reached this close to the centreline's end (ours)
   start_arc_mm: 40              # mm, reset puts the tip this far along the centreline (ours)
   back_at_start_advance_mm: 20  # mm, "back at the start" counts only after this progress (ours)
+  random_start_fraction: 0      # -, training: start anywhere up to this fraction of the centreline (ours; paper: 0)
+  reversal_end_mm: 0            # mm, end as back at the start this far behind the furthest arc (ours; 0: off, paper)
   failure_perforations: 10      # count, perforation events that fail the episode (ours: "heavily")
   failure_displacement_mm: 60   # mm, wall displacement that fails it at once (ours: 2x perforation)
   reset_position_noise_mm: 2    # mm, std of the start position perturbation (ours)

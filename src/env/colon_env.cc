@@ -37,6 +37,11 @@ const Image& ColonEnv::Reset(uint64_t seed) {
   start_arc_mm_ = std::min(config_.start_arc_mm, 0.5 * cl.length_mm());
   // start on the centreline pointing along it, perturbed
   std::normal_distribution<double> n(0.0, 1.0);
+  if (config_.random_start_fraction > 0) {
+    // training starts all along the colon, so every bend is met early on
+    const double hi = std::max(start_arc_mm_, config_.random_start_fraction * cl.length_mm());
+    start_arc_mm_ = std::uniform_real_distribution<double>(start_arc_mm_, hi)(rng_);
+  }
   // the capsule body lies behind the camera: point along the chord from a
   // capsule length back to a little ahead, not along the local tangent,
   // which a CT centreline's kinks make point into the wall
@@ -117,8 +122,9 @@ StepResult ColonEnv::Step(const Action& action) {
   if (info_.arc_mm >= len - config_.caecum_margin_mm) {
     r.end = EndReason::kCaecum;
     r.reward += config_.reward.caecum_reward;
-  } else if (info_.max_progress * len >= start_arc_mm_ + config_.back_at_start_advance_mm &&
-             info_.arc_mm <= start_arc_mm_) {
+  } else if ((info_.max_progress * len >= start_arc_mm_ + config_.back_at_start_advance_mm &&
+              info_.arc_mm <= start_arc_mm_) ||
+             (config_.reversal_end_mm > 0 && info_.max_progress * len - info_.arc_mm > config_.reversal_end_mm)) {
     r.end = EndReason::kBackAtStart;
     r.reward += config_.reward.back_at_start_reward;
   } else if (info_.wall.perforations >= config_.failure_perforations ||

@@ -14,6 +14,8 @@ EnvConfig EnvConfigFromYaml(const Config& root) {
   c.insertion_needs_lumen = e.GetBool("insertion_needs_lumen", c.insertion_needs_lumen);
   c.start_arc_mm = e.GetDouble("start_arc_mm", c.start_arc_mm, 0, 2000);
   c.back_at_start_advance_mm = e.GetDouble("back_at_start_advance_mm", c.back_at_start_advance_mm, 0, 500);
+  c.random_start_fraction = e.GetDouble("random_start_fraction", c.random_start_fraction, 0, 0.95);
+  c.reversal_end_mm = e.GetDouble("reversal_end_mm", c.reversal_end_mm, 0, 10000);
   c.failure_perforations = e.GetInt("failure_perforations", c.failure_perforations, 1, 1000000);
   c.failure_displacement_mm = e.GetDouble("failure_displacement_mm", c.failure_displacement_mm, 30, 1000);
   c.reset_position_noise_mm = e.GetDouble("reset_position_noise_mm", c.reset_position_noise_mm, 0, 20);

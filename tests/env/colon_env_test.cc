@@ -60,6 +60,32 @@ TEST(ColonEnvTest, ProgressRewardPaysNewGroundOnly) {
   EXPECT_NEAR(back.reward, env.CentringReward(env.info().lumen), 1e-9);
 }
 
+TEST(ColonEnvTest, RandomStartsSpreadAlongTheColonAndReversalEnds) {
+  EnvConfig c;
+  c.random_start_fraction = 0.8;
+  c.reversal_end_mm = 30;
+  ColonEnv env(C0(), c);
+  const auto& cl = C0()->centerline;
+  double lo = 1e9, hi = 0;
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    env.Reset(seed);
+    lo = std::min(lo, env.info().arc_mm);
+    hi = std::max(hi, env.info().arc_mm);
+  }
+  EXPECT_LT(lo, 0.25 * cl.length_mm());
+  EXPECT_GT(hi, 0.6 * cl.length_mm());
+  EXPECT_LT(hi, 0.8 * cl.length_mm() + 5);
+  // 30 mm behind the furthest arc reached ends the episode as back at the start
+  env.Reset(3);
+  const double start = env.info().arc_mm;
+  env.PlaceTip(render::CenterlineView(cl, start - 20));
+  EXPECT_FALSE(env.Step(Action{}).done);
+  env.PlaceTip(render::CenterlineView(cl, start - 40));
+  const StepResult r = env.Step(Action{});
+  EXPECT_TRUE(r.done);
+  EXPECT_EQ(r.end, EndReason::kBackAtStart);
+}
+
 TEST(ColonEnvTest, TipAtTheCaecumEndsWithTheBonus) {
   ColonEnv env(C0(), EnvConfig{});
   env.Reset(1);

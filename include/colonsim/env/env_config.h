@@ -32,6 +32,8 @@ struct EnvConfig {
   double caecum_margin_mm = 30.0;     // reached when the tip is this close to the centreline's end (ours)
   double start_arc_mm = 40.0;         // reset places the tip this far along the centreline (ours)
   double back_at_start_advance_mm = 20.0;  // "back at the start" only after this much progress (ours)
+  double random_start_fraction = 0.0;  // training: start anywhere up to this fraction of the centreline (ours; paper: 0)
+  double reversal_end_mm = 0.0;        // end as "back at the start" this far behind the furthest arc (ours; 0: off)
   // the paper's "perforated heavily enough to destabilise the model"
   int failure_perforations = 10;      // distinct perforation events that end the episode (ours)
   double failure_displacement_mm = 60.0;  // wall displacement that ends it at once (ours: 2x perforation)
