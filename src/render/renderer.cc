@@ -7,7 +7,9 @@
 #include <GL/glext.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include "colonsim/common/error.h"
@@ -18,9 +20,10 @@
 namespace colonsim::render {
 namespace {
 
-GLuint CompileShader(GLenum type, const char* source) {
+GLuint CompileShader(GLenum type, const std::string& constants, const char* source) {
   GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
+  const char* parts[] = {internal::kVersion, constants.c_str(), internal::kNoiseLibrary, source};
+  glShaderSource(shader, 4, parts, nullptr);
   glCompileShader(shader);
   GLint ok = 0;
   glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
@@ -33,9 +36,10 @@ GLuint CompileShader(GLenum type, const char* source) {
   return shader;
 }
 
-GLuint LinkProgram() {
-  GLuint vs = CompileShader(GL_VERTEX_SHADER, internal::kVertexShader);
-  GLuint fs = CompileShader(GL_FRAGMENT_SHADER, internal::kFragmentShader);
+GLuint LinkProgram(const CameraConfig& config, int width, int height) {
+  const std::string constants = internal::ShaderConstants(config, width, height);
+  GLuint vs = CompileShader(GL_VERTEX_SHADER, constants, internal::kVertexShader);
+  GLuint fs = CompileShader(GL_FRAGMENT_SHADER, constants, internal::kFragmentShader);
   GLuint program = glCreateProgram();
   glAttachShader(program, vs);
   glAttachShader(program, fs);
@@ -101,29 +105,7 @@ struct Renderer::Impl {
     if (!OSMesaMakeCurrent(context, rgba.data(), GL_UNSIGNED_BYTE, width, height))
       throw Error("render: OSMesaMakeCurrent failed");
   }
-  void SetStaticUniforms();
 };
-
-void Renderer::Impl::SetStaticUniforms() {
-  const CameraConfig& c = config;
-  auto loc = [&](const char* name) { return glGetUniformLocation(program, name); };
-  glUniform1f(loc("u_light_ref2"), static_cast<float>(c.light_ref_mm * c.light_ref_mm));
-  glUniform1f(loc("u_gain"), static_cast<float>(c.light_gain));
-  glUniform1f(loc("u_ambient"), static_cast<float>(c.ambient));
-  glUniform1f(loc("u_specular"), static_cast<float>(c.specular));
-  glUniform1f(loc("u_shininess"), static_cast<float>(c.shininess));
-  glUniform3f(loc("u_mucosa"), c.mucosa_r, c.mucosa_g, c.mucosa_b);
-  glUniform3f(loc("u_vessel"), c.vessel_r, c.vessel_g, c.vessel_b);
-  glUniform1f(loc("u_inv_vessel_scale"), static_cast<float>(1.0 / c.vessel_scale_mm));
-  glUniform1f(loc("u_vessel_width"), static_cast<float>(c.vessel_width));
-  glUniform1f(loc("u_vessel_strength"), static_cast<float>(c.vessel_strength));
-  glUniform1f(loc("u_mottle"), static_cast<float>(c.mottle_strength));
-  glUniform1f(loc("u_knee"), static_cast<float>(c.highlight_knee));
-  glUniform1f(loc("u_display_curve"), static_cast<float>(c.display_curve));
-  glUniform2f(loc("u_centre_px"), width * 0.5f, height * 0.5f);
-  glUniform1f(loc("u_inv_half_width"), 2.0f / width);
-  glUniform3f(loc("u_vignette"), c.vignette_start, c.vignette_end, c.vignette_strength);
-}
 
 Renderer::Renderer(const geometry::Mesh& mesh, const std::vector<float>& vertex_arc_mm, int width,
                    int height, const CameraConfig& config)
@@ -168,11 +150,10 @@ Renderer::Renderer(const geometry::Mesh& mesh, const std::vector<float>& vertex_
   if (m.context == nullptr) throw Error("render: OSMesaCreateContextAttribs failed (libOSMesa)");
   try {
     m.MakeCurrent();
-    m.program = LinkProgram();
+    m.program = LinkProgram(config, width, height);
     glUseProgram(m.program);
     m.u_view = glGetUniformLocation(m.program, "u_view");
     m.u_proj = glGetUniformLocation(m.program, "u_proj");
-    m.SetStaticUniforms();
     Eigen::Matrix4f proj = ProjectionMatrix(config, width, height);
     glUniformMatrix4fv(m.u_proj, 1, GL_FALSE, proj.data());  // Eigen is column-major, as GL
 
@@ -273,12 +254,24 @@ const Image& Renderer::Render(const geometry::Pose& camera, double camera_arc_mm
                    reinterpret_cast<void*>(static_cast<size_t>(first) * 3 * sizeof(uint32_t)));
   glFinish();
 
-  // RGBA bottom-up -> RGB top-down
+  // RGBA bottom-up -> RGB top-down; 4 pixels (12 bytes) per step so the
+  // compiler keeps it in registers (a byte loop costs ~0.8 ms at 1024x1024)
   const int w = m.width, h = m.height;
   for (int y = 0; y < h; ++y) {
     const uint8_t* src = m.rgba.data() + static_cast<size_t>(h - 1 - y) * w * 4;
     uint8_t* dst = m.image.rgb.data() + static_cast<size_t>(y) * w * 3;
-    for (int x = 0; x < w; ++x) {
+    int x = 0;
+    for (; x + 4 <= w; x += 4) {
+      uint32_t p[4];
+      std::memcpy(p, src + 4 * x, sizeof(p));
+      // little-endian RGBA words -> RGBRGBRGBRGB
+      static_assert(std::endian::native == std::endian::little);
+      const uint32_t out[3] = {(p[0] & 0xFFFFFFu) | (p[1] << 24),
+                               ((p[1] >> 8) & 0xFFFFu) | (p[2] << 16),
+                               ((p[2] >> 16) & 0xFFu) | (p[3] << 8)};
+      std::memcpy(dst + 3 * x, out, sizeof(out));
+    }
+    for (; x < w; ++x) {
       dst[3 * x + 0] = src[4 * x + 0];
       dst[3 * x + 1] = src[4 * x + 1];
       dst[3 * x + 2] = src[4 * x + 2];

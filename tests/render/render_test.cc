@@ -3,7 +3,9 @@
 // move the image, and that renderers on two threads agree with one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <thread>
 
 #include "colonsim/common/config.h"
@@ -57,6 +59,49 @@ double MeanAbsDiff(const Image& a, const Image& b) {
   for (size_t i = 0; i < a.rgb.size(); ++i) s += std::abs(int(a.rgb[i]) - int(b.rgb[i]));
   return s / a.rgb.size();
 }
+
+// 8x8 block means of the grey image (16 x 16 blocks) of two 128 px views
+// of the inline tube, from the original shader (every uniform read per
+// pixel, mottle per pixel; commit f5f63d0): pins the look, since the
+// shaders have been rewritten for speed
+constexpr uint8_t kReferenceBlocks[2][256] = {
+    {
+        27, 25, 24, 33, 40, 46, 46, 48, 48, 47, 45, 40, 32, 22, 23, 26,
+        25, 25, 36, 43, 44, 46, 44, 44, 45, 45, 45, 43, 40, 32, 22, 23,
+        23, 35, 42, 44, 42, 38, 37, 39, 40, 38, 39, 39, 40, 38, 32, 22,
+        30, 40, 42, 39, 36, 39, 40, 41, 40, 39, 37, 34, 36, 38, 37, 28,
+        37, 40, 38, 34, 38, 35, 26, 20, 20, 26, 34, 36, 32, 36, 38, 35,
+        39, 40, 34, 35, 34, 18, 14, 12, 12, 13, 17, 32, 33, 33, 38, 37,
+        39, 37, 32, 36, 24, 14, 10, 6, 7, 10, 13, 22, 35, 32, 37, 39,
+        38, 35, 32, 36, 19, 12, 7, 2, 2, 7, 14, 18, 35, 32, 36, 39,
+        38, 33, 32, 35, 18, 13, 7, 2, 2, 7, 14, 18, 35, 32, 36, 39,
+        39, 37, 32, 35, 24, 14, 9, 6, 6, 10, 14, 23, 35, 32, 36, 39,
+        38, 39, 33, 34, 33, 17, 13, 12, 12, 13, 17, 32, 34, 34, 39, 38,
+        36, 39, 37, 33, 36, 32, 22, 16, 16, 23, 32, 36, 33, 36, 39, 33,
+        30, 37, 40, 37, 33, 35, 35, 33, 33, 34, 34, 33, 36, 40, 38, 29,
+        22, 32, 39, 40, 37, 35, 33, 34, 33, 33, 35, 37, 40, 39, 32, 22,
+        23, 23, 31, 37, 39, 38, 39, 38, 38, 39, 37, 39, 39, 32, 23, 22,
+        25, 22, 21, 25, 35, 38, 41, 40, 41, 40, 40, 34, 29, 21, 21, 23,
+    },
+    {
+        20, 33, 51, 68, 84, 90, 124, 181, 236, 216, 179, 150, 139, 129, 106, 77,
+        25, 42, 63, 81, 91, 105, 134, 189, 254, 247, 191, 158, 151, 150, 141, 110,
+        32, 47, 70, 87, 95, 114, 132, 193, 255, 253, 201, 158, 156, 159, 159, 137,
+        39, 51, 74, 98, 108, 114, 130, 190, 255, 255, 204, 160, 163, 168, 170, 152,
+        46, 55, 75, 94, 108, 110, 127, 182, 255, 255, 205, 163, 166, 174, 177, 158,
+        49, 57, 71, 92, 107, 112, 125, 179, 255, 255, 201, 162, 167, 178, 179, 160,
+        55, 58, 63, 81, 109, 114, 123, 178, 255, 254, 194, 161, 168, 181, 178, 160,
+        55, 58, 60, 85, 108, 116, 124, 183, 255, 250, 185, 161, 168, 182, 175, 159,
+        54, 56, 67, 87, 107, 114, 124, 184, 255, 241, 176, 160, 167, 179, 171, 156,
+        49, 55, 62, 89, 104, 112, 127, 184, 254, 222, 166, 157, 166, 176, 166, 152,
+        45, 54, 68, 88, 94, 113, 130, 186, 235, 195, 157, 156, 164, 172, 160, 144,
+        39, 53, 72, 92, 103, 112, 133, 185, 205, 180, 152, 154, 161, 167, 153, 140,
+        35, 52, 74, 93, 103, 112, 138, 181, 185, 160, 150, 151, 158, 160, 146, 127,
+        30, 48, 69, 86, 99, 113, 144, 178, 171, 159, 148, 149, 153, 152, 132, 104,
+        26, 41, 59, 74, 89, 112, 149, 172, 165, 155, 143, 144, 144, 136, 105, 76,
+        21, 33, 46, 59, 73, 109, 149, 163, 157, 145, 133, 131, 126, 107, 78, 50,
+    },
+};
 
 geometry::Pose AxisPose(const Tube& t, double s) {
   return LookAlong(t.Point(s), t.Tangent(s), Eigen::Vector3d(0, 1, 0));
@@ -197,6 +242,53 @@ TEST(Renderer, TwoRenderersOnTwoThreadsMatchOne) {
     EXPECT_EQ(out1[i].rgb, reference[i].rgb) << i;
     EXPECT_EQ(out2[i].rgb, reference[i].rgb) << i;
   }
+}
+
+TEST(Renderer, LookMatchesTheReferenceShader) {
+  Tube tube = MakeTube(400, 25, 0, 0.2);
+  Renderer r(tube.mesh, tube.vertex_arc_mm, 128, 128, CameraConfig());
+  // down the lumen, and obliquely at the near wall (vessels, mottle,
+  // highlight and the highlight knee)
+  const geometry::Pose views[2] = {
+      AxisPose(tube, 60),
+      LookAlong(Eigen::Vector3d(10, 0, 100), Eigen::Vector3d(1, 0.3, 0.4).normalized(),
+                Eigen::Vector3d(0, 1, 0))};
+  for (int v = 0; v < 2; ++v) {
+    const Image& im = r.Render(views[v], 80);
+    double sum = 0, worst = 0;
+    for (int b = 0; b < 256; ++b) {
+      double s = 0;
+      for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x) s += Grey(im, (b % 16) * 8 + x, (b / 16) * 8 + y);
+      const double d = std::abs(s / 64 - kReferenceBlocks[v][b]);
+      sum += d;
+      worst = std::max(worst, d);
+    }
+    // measured: mean 0.06, worst 1 (the reference is rounded to integers);
+    // another noise pattern or a lost term moves blocks by several levels
+    EXPECT_LT(sum / 256, 0.3) << "view " << v;
+    EXPECT_LT(worst, 2.0) << "view " << v;
+  }
+}
+
+TEST(Renderer, EachRendererCompilesItsOwnConfig) {
+  // the camera config is compiled into the shaders: renderers with
+  // different configs in one process must each keep their own
+  Tube tube = MakeTube(400, 25, 0, 0.2);
+  CameraConfig plain, bright;
+  plain.vessel_strength = 0;
+  plain.mottle_strength = 0;
+  bright.light_gain = 2.0;
+  Renderer a(tube.mesh, tube.vertex_arc_mm, 128, 128, CameraConfig());
+  Renderer b(tube.mesh, tube.vertex_arc_mm, 128, 128, plain);
+  Renderer c(tube.mesh, tube.vertex_arc_mm, 128, 128, bright);
+  const geometry::Pose wall = LookAlong(Eigen::Vector3d(10, 0, 100), Eigen::Vector3d(1, 0, 0),
+                                        Eigen::Vector3d(0, 1, 0));
+  Image ia = a.Render(wall, 100), ib = b.Render(wall, 100), ic = c.Render(wall, 100);
+  // no vessels, no mottle: another image of the same wall
+  EXPECT_GT(MeanAbsDiff(ia, ib), 2.0);
+  EXPECT_GT(MeanGrey(ic, 63.5, 63.5, 40), MeanGrey(ia, 63.5, 63.5, 40) + 10);
+  EXPECT_EQ(a.Render(wall, 100).rgb, ia.rgb);  // rendering b and c left a alone
 }
 
 TEST(Renderer, Size1024Works) {
