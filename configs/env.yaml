@@ -8,7 +8,7 @@ env:
   insertion_mm_s: 10            # mm/s, forward speed while the lumen is detected (paper)
   insertion_needs_lumen: true   # -, insert only while the lumen is detected (paper); false: always (oracle runs)
   rotation_deg_s: 30            # deg/s, tip rotation of an action +-1 (ours)
-  caecum_margin_mm: 30          # mm, caecum reached this close to the centreline's end (ours)
+  caecum_margin_mm: 70          # mm, caecum reached once the tip is in it: the last 70 mm, the generated colons' caecum segment (ours; 30 asked for the dead-end pole, where no lumen is left to see and the paper's insertion rule stops)
   start_arc_mm: 40              # mm, reset puts the tip this far along the centreline (ours)
   back_at_start_advance_mm: 20  # mm, "back at the start" counts only after this progress (ours)
   random_start_fraction: 0      # -, training: start anywhere up to this fraction of the centreline (ours; paper: 0)

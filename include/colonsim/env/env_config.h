@@ -29,7 +29,7 @@ struct EnvConfig {
   bool insertion_needs_lumen = true;  // insert only while the lumen is detected (paper); false: always (oracles, tests)
   double rotation_deg_s = 30.0;       // tip rotation rate of an action of +-1 (ours)
   // ------------------------------ episode ends -------------------------------
-  double caecum_margin_mm = 30.0;     // reached when the tip is this close to the centreline's end (ours)
+  double caecum_margin_mm = 70.0;     // reached once the tip is in the caecum, this close to the pole (ours)
   double start_arc_mm = 40.0;         // reset places the tip this far along the centreline (ours)
   double back_at_start_advance_mm = 20.0;  // "back at the start" only after this much progress (ours)
   double random_start_fraction = 0.0;  // training: start anywhere up to this fraction of the centreline (ours; paper: 0)
