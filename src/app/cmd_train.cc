@@ -1,5 +1,8 @@
 // colonsim train --config configs/dvc_c0.yaml --out runs/NAME [--resume] [--seed S]
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <vector>
 #include <filesystem>
 
 #include "colonsim/app/commands.h"
@@ -11,12 +14,31 @@ namespace colonsim::app {
 namespace fs = std::filesystem;
 namespace {
 
+// trailing mean over the last `window` finite values: a row holds only the
+// few episodes that ended in it, so the raw curve is mostly noise
+std::vector<double> TrailingMean(const std::vector<double>& y, int window) {
+  std::vector<double> out(y.size(), NAN);
+  std::vector<double> kept;
+  double sum = 0;
+  for (size_t i = 0; i < y.size(); ++i) {
+    if (std::isfinite(y[i])) {
+      kept.push_back(y[i]);
+      sum += y[i];
+      if (static_cast<int>(kept.size()) > window) sum -= kept[kept.size() - 1 - window];
+    }
+    const int n = std::min<int>(window, static_cast<int>(kept.size()));
+    if (n > 0) out[i] = sum / n;
+  }
+  return out;
+}
+
 }  // namespace
 
 // learning_curve.png beside learning_curve.csv: the paper's normalised
 // cumulative reward and the success rate against env steps
 void PlotLearningCurve(const std::string& run_dir) {
   const auto rows = rl::ReadCurve((fs::path(run_dir) / "learning_curve.csv").string());
+  constexpr int kWindow = 25;
   Series reward{"reward (normalised, per step)", {}, {}}, success{"success rate", {}, {}},
       progress{"progress (furthest centreline fraction)", {}, {}}, back{"ended back at the start", {}, {}};
   for (const auto& r : rows) {
@@ -26,8 +48,10 @@ void PlotLearningCurve(const std::string& run_dir) {
     progress.y.push_back(r.progress);
     back.y.push_back(r.back_at_start);
   }
+  for (Series* s : {&reward, &success, &progress, &back}) s->y = TrailingMean(s->y, kWindow);
   PlotLines((fs::path(run_dir) / "learning_curve.png").string(), {reward, success, progress, back},
-            "learning curve: " + run_dir, "env steps (millions)", "");
+            "learning curve: " + run_dir + " (trailing mean of " + std::to_string(kWindow) + " rows)",
+            "env steps (millions)", "");
 }
 
 void AddTrainCommand(CLI::App& app) {
@@ -45,6 +69,7 @@ void AddTrainCommand(CLI::App& app) {
   t->callback([opt] {
     InstallStopHandler();  // finish the segment, checkpoint, stop
     rl::Train(*opt, &StopRequested(), PlotLearningCurve);
+    PlotLearningCurve(opt->out_dir);  // also when --resume found the run finished
     std::printf("run: %s\npolicy: %s/policy.ckpt\ncurve: %s/learning_curve.png\n", opt->out_dir.c_str(),
                 opt->out_dir.c_str(), opt->out_dir.c_str());
   });
