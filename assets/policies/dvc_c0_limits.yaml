@@ -1,9 +1,9 @@
 # CI regression of the shipped DVC_C0 policy (tools/regression.sh: C0, 3
-# episodes, seed 1). Measured at commit time: success 0.00, average LD 0.210,
-# perforations 2.67, progress 0.140. A failure means the sim or the learner
-# changed how this policy navigates; if the change is intended, re-measure
-# and update these limits with the new figures.
-success_min: 0.0                # share of episodes reaching the caecum (measured 0.00)
-average_ld_max: 0.30            # mean LD while detected, measured 0.21 + 0.09
-perforations_max: 6.0           # perforation events per episode, measured 2.67 + 3.3
-progress_min: 0.09              # furthest centreline fraction, measured 0.140 - 0.05
+# episodes, seed 1). Measured at commit time (session 2): success 1.00,
+# average LD 0.179, perforations 0.67, progress 0.938, TOI 86.6 s. A failure
+# means the sim or the learner changed how this policy navigates; if the change
+# is intended, re-measure and update these limits with the new figures.
+success_min: 0.66               # share of episodes reaching the caecum (measured 1.00; one miss of 3 tolerated)
+average_ld_max: 0.25            # mean LD while detected, measured 0.179 + 0.07
+perforations_max: 3.0           # perforation events per episode, measured 0.67 (10 episodes: 1.0 +- 0.8)
+progress_min: 0.90              # furthest centreline fraction, measured 0.938 (the caecum is reached at 0.938)
