@@ -61,6 +61,7 @@ std::vector<StepRecord> SampleSteps() {
     r.perforations = k / 10;
     r.progress = k / 40.0;
     r.insertion_mm_s = r.detected ? 10 : 0;
+    r.supervision = k % 3;
     steps.push_back(r);
   }
   return steps;
@@ -88,7 +89,7 @@ TEST_F(ReportTest, TrajectoryCsvRoundTrip) {
   const std::string text = Slurp(path);
   EXPECT_EQ(text.substr(0, text.find('\n')),
             "time_s,x_mm,y_mm,z_mm,qw,qx,qy,qz,ld,detected,a_pitch,a_yaw,a_roll,reward,"
-            "max_wall_mm,perforations,progress,insertion_mm_s");
+            "max_wall_mm,perforations,progress,insertion_mm_s,supervision");
   const std::vector<StepRecord> back = ReadTrajectoryCsv(path);
   ASSERT_EQ(back.size(), steps.size());
   for (size_t k = 0; k < steps.size(); ++k) {
@@ -104,6 +105,7 @@ TEST_F(ReportTest, TrajectoryCsvRoundTrip) {
     EXPECT_EQ(b.perforations, a.perforations);
     EXPECT_NEAR(b.progress, a.progress, 1e-12);
     EXPECT_EQ(b.insertion_mm_s, a.insertion_mm_s);
+    EXPECT_EQ(b.supervision, a.supervision);
   }
   // reading back and writing again gives the same text
   EXPECT_EQ(TrajectoryCsvText(back), text);
