@@ -5,6 +5,8 @@
 // bins), measured here on a second renderer drawing the same view.
 #include <gtest/gtest.h>
 
+#include "../common/malloc_counter.h"
+
 #include <atomic>
 #include <cstdlib>
 
@@ -12,15 +14,6 @@
 #include "colonsim/geometry/generator.h"
 #include "colonsim/render/renderer.h"
 
-extern "C" void* __libc_malloc(size_t);
-namespace {
-std::atomic<long> g_mallocs{0};
-}  // namespace
-// glibc lets an executable interpose malloc; free/realloc stay glibc's
-extern "C" void* malloc(size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
 
 namespace colonsim::env {
 namespace {
@@ -37,12 +30,12 @@ TEST(EnvAllocTest, StepsBetweenPatchRebuildsDoNotAllocate) {
   // 30 steps at 10 mm/s are 10 mm: inside one patch (rebuilt every 20 mm)
   long steps = 0, draws = 0;
   for (int k = 0; k < 30; ++k) {
-    long before = g_mallocs.load();
+    long before = testing::MallocCount();
     env.Step(Action{k % 3 - 1.0, 0, 1});
-    steps += g_mallocs.load() - before;
-    before = g_mallocs.load();
+    steps += testing::MallocCount() - before;
+    before = testing::MallocCount();
     driver.Render(env.info().tip, env.info().arc_mm);
-    draws += g_mallocs.load() - before;
+    draws += testing::MallocCount() - before;
   }
   std::printf("mallocs in 30 steps: %ld, in 30 draws alone: %ld\n", steps, draws);
   EXPECT_LE(steps, draws);

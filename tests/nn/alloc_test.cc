@@ -4,6 +4,8 @@
 // (reused heap blocks: no syscalls, no page faults), nothing per sample.
 #include <gtest/gtest.h>
 
+#include "../common/malloc_counter.h"
+
 #include <atomic>
 #include <cstdlib>
 
@@ -11,15 +13,6 @@
 #include "colonsim/nn/optim.h"
 #include "nn_test_util.h"
 
-extern "C" void* __libc_malloc(size_t);
-namespace {
-std::atomic<long> g_mallocs{0};
-}  // namespace
-// glibc lets an executable interpose malloc; free/realloc stay glibc's
-extern "C" void* malloc(size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
 
 namespace colonsim::nn {
 namespace {
@@ -43,14 +36,14 @@ TEST(NnAllocTest, SteadyStateStepsDoNotAllocate) {
       SeqBatch in = d.View();
       in.num_seqs = n, in.prev_actions = nullptr;
       net.Infer(in, l.data(), v.data(), h.data(), cs.data());  // warm-up
-      const long before = g_mallocs.load();
+      const long before = testing::MallocCount();
       for (int k = 0; k < 3; ++k) net.Infer(in, l.data(), v.data(), h.data(), cs.data());
-      EXPECT_EQ(g_mallocs.load() - before, 0) << "Infer n=" << n << " threads=" << threads;
+      EXPECT_EQ(testing::MallocCount() - before, 0) << "Infer n=" << n << " threads=" << threads;
     }
     train();
-    const long before = g_mallocs.load();
+    const long before = testing::MallocCount();
     train();
-    EXPECT_LE(g_mallocs.load() - before, 12) << "training step, threads=" << threads;
+    EXPECT_LE(testing::MallocCount() - before, 12) << "training step, threads=" << threads;
   }
 }
 
