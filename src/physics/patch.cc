@@ -3,70 +3,53 @@
 // our own node-vs-capsule contact (Bullet's SDF contact tunnels, see FACTS).
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "world_impl.h"
 
 namespace colonsim::physics {
 
-void World::Impl::BuildPatch(double center_arc) {
-  SyncFromPatch();
-  if (patch) {
-    world->removeSoftBody(patch.get());
-    patch.reset();
-  }
-  const WallSpec& ws = cfg.wall;
-  const double lo = center_arc - ws.patch_half_window_mm;
-  const double hi = center_arc + ws.patch_half_window_mm;
-  const double band = ws.pinned_band_mm;
-  const double first_arc = wall.sorted_arc_mm.front(), last_arc = wall.sorted_arc_mm.back();
-
-  // new roles from the window; old dynamic nodes that leave turn kinematic
-  const std::vector<int> old_nodes = std::move(patch_nodes);
-  for (int g : old_nodes) {
-    role[g] = NodeRole::kOutside;
-    local[g] = -1;
-  }
-  patch_nodes.clear();
-  dynamic_local.clear();
-  const auto [k0, k1] = wall.ArcRange(lo, hi);
-  std::vector<btVector3> x;
-  std::vector<btScalar> m;
-  for (int k = k0; k < k1; ++k) {
+void World::Impl::ReservePatchCapacity() {
+  // a patch is the nodes whose arc lies in a window of 2 x half-window; the
+  // most nodes, edge ends and triangle corners any such window holds bound
+  // its nodes, links (both ends inside) and triangles (all corners inside)
+  const double span = 2 * cfg.wall.patch_half_window_mm + 1e-3;  // + rounding of centre +- half
+  const int n = wall.size();
+  std::vector<int> corners(n, 0);
+  for (const auto& t : model.mesh.triangles)
+    for (int k = 0; k < 3; ++k) ++corners[t[k]];
+  std::vector<long> edge_ends(n + 1, 0), tri_corners(n + 1, 0);  // prefix sums in arc order
+  for (int k = 0; k < n; ++k) {
     const int g = wall.by_arc[k];
-    const double s = wall.arc_mm[g];
-    // no pinned band at the colon's ends: nothing lies beyond them
-    const bool in_band = (s < lo + band && lo > first_arc) || (s >= hi - band && hi < last_arc);
-    const bool dynamic = !in_band && wall.mass_kg[g] > 0;
-    local[g] = static_cast<int>(patch_nodes.size());
-    role[g] = dynamic ? NodeRole::kDynamic : NodeRole::kPinned;
-    if (dynamic) dynamic_local.push_back(local[g]);
-    patch_nodes.push_back(g);
-    x.push_back(ToBt(wall.rest_mm[g]));
-    m.push_back(dynamic ? static_cast<btScalar>(wall.mass_kg[g]) : btScalar(0));
+    edge_ends[k + 1] = edge_ends[k] + static_cast<long>(wall.node_edges[g].size());
+    tri_corners[k + 1] = tri_corners[k] + corners[g];
   }
-  for (int g : old_nodes) {
-    if (role[g] == NodeRole::kDynamic) continue;
-    vel[g].setZero();
-    if (!relaxing_flag[g] && pos[g] != wall.rest_mm[g]) {
-      relaxing_flag[g] = 1;
-      relaxing.push_back(g);
-    }
+  const std::vector<double>& arc = wall.sorted_arc_mm;
+  for (int k = 0, j = 0; k < n; ++k) {
+    while (j < n && arc[j] <= arc[k] + span) ++j;
+    max_patch_nodes = std::max(max_patch_nodes, j - k);
+    max_patch_links =
+        std::max(max_patch_links, static_cast<int>((edge_ends[j] - edge_ends[k]) / 2));
+    max_patch_triangles =
+        std::max(max_patch_triangles, static_cast<int>((tri_corners[j] - tri_corners[k]) / 3));
   }
-  // dynamic nodes are simulated, not relaxed kinematically
-  std::vector<int> still;
-  for (int g : relaxing) {
-    if (role[g] == NodeRole::kDynamic) {
-      relaxing_flag[g] = 0;
-    } else {
-      still.push_back(g);
-    }
-  }
-  relaxing.swap(still);
-  patch_center_arc = center_arc;
+  patch_nodes.reserve(max_patch_nodes);
+  old_patch_nodes.reserve(max_patch_nodes);
+  dynamic_local.reserve(max_patch_nodes);
+  patch_triangles.reserve(max_patch_triangles);
+  contact_candidates.reserve(max_patch_triangles);
+  relaxing.reserve(n);
+}
 
-  patch = std::make_unique<btSoftBody>(&world->getWorldInfo(), static_cast<int>(x.size()),
-                                       x.data(), m.data());
+void World::Impl::CreatePatchBody() {
+  const WallSpec& ws = cfg.wall;
+  // every node slot gets its tree leaf here; BuildPatch fills the nodes
+  patch = std::make_unique<btSoftBody>(&world->getWorldInfo(), std::max(max_patch_nodes, 1),
+                                       nullptr, nullptr);
   btSoftBody& sb = *patch;
+  node_leaves.resize(sb.m_nodes.size());
+  for (int i = 0; i < sb.m_nodes.size(); ++i) node_leaves[i] = sb.m_nodes[i].m_leaf;
+  sb.m_links.reserve(std::max(max_patch_links, 1));
   sb.m_materials[0]->m_kLST = static_cast<btScalar>(ws.link_stiffness);
   sb.m_materials[0]->m_kAST = 0;
   sb.m_materials[0]->m_kVST = 0;
@@ -79,8 +62,102 @@ void World::Impl::BuildPatch(double center_arc) {
   sb.m_cfg.kMT = 0;
   sb.m_cfg.collisions = 0;  // contact is ours (ResolveContacts)
   sb.getCollisionShape()->setMargin(static_cast<btScalar>(ws.margin_mm));
+  std::memset(static_cast<void*>(&parked_node), 0, sizeof(parked_node));  // massless, at 0
+  sb.m_nodes.resize(0, parked_node);
+  sb.m_X.resize(0, btVector3(0, 0, 0));
+  for (btDbvtNode* leaf : node_leaves) leaf->data = &parked_node;
+  world->addSoftBody(patch.get(), 2, 0);  // no Bullet collision pairs
+}
+
+void World::Impl::BuildPatch(double center_arc) {
+  SyncFromPatch();
+  ++rebuilds;
+  const WallSpec& ws = cfg.wall;
+  const double lo = center_arc - ws.patch_half_window_mm;
+  const double hi = center_arc + ws.patch_half_window_mm;
+  const double band = ws.pinned_band_mm;
+  const double first_arc = wall.sorted_arc_mm.front(), last_arc = wall.sorted_arc_mm.back();
+
+  // new roles from the window; old dynamic nodes that leave turn kinematic
+  old_patch_nodes.swap(patch_nodes);
+  for (int g : old_patch_nodes) {
+    role[g] = NodeRole::kOutside;
+    local[g] = -1;
+  }
+  patch_nodes.clear();
+  dynamic_local.clear();
+  const auto [k0, k1] = wall.ArcRange(lo, hi);
+  for (int k = k0; k < k1; ++k) {
+    const int g = wall.by_arc[k];
+    const double s = wall.arc_mm[g];
+    // no pinned band at the colon's ends: nothing lies beyond them
+    const bool in_band = (s < lo + band && lo > first_arc) || (s >= hi - band && hi < last_arc);
+    const bool dynamic = !in_band && wall.mass_kg[g] > 0;
+    local[g] = static_cast<int>(patch_nodes.size());
+    role[g] = dynamic ? NodeRole::kDynamic : NodeRole::kPinned;
+    if (dynamic) dynamic_local.push_back(local[g]);
+    patch_nodes.push_back(g);
+  }
+  for (int g : old_patch_nodes) {
+    if (role[g] == NodeRole::kDynamic) continue;
+    vel[g].setZero();
+    if (!relaxing_flag[g] && pos[g] != wall.rest_mm[g]) {
+      relaxing_flag[g] = 1;
+      relaxing.push_back(g);
+    }
+  }
+  // dynamic nodes are simulated, not relaxed kinematically (compacted in
+  // place, order kept)
+  size_t kept = 0;
+  for (size_t i = 0; i < relaxing.size(); ++i) {
+    const int g = relaxing[i];
+    if (role[g] == NodeRole::kDynamic) {
+      relaxing_flag[g] = 0;
+    } else {
+      relaxing[kept++] = g;
+    }
+  }
+  relaxing.resize(kept);
+  patch_center_arc = center_arc;
+  RefillPatchBody();
+  // triangles for the guard's crossing test
+  patch_triangles.clear();
+  for (const auto& t : model.mesh.triangles) {
+    if (local[t[0]] >= 0 && local[t[1]] >= 0 && local[t[2]] >= 0)
+      patch_triangles.emplace_back(local[t[0]], local[t[1]], local[t[2]]);
+  }
+}
+
+void World::Impl::RefillPatchBody() {
+  btSoftBody& sb = *patch;
+  const int n = static_cast<int>(patch_nodes.size());
+  const btScalar margin = sb.getCollisionShape()->getMargin();
+  // never past the reserve (it is the largest patch); if it were, grow:
+  // every pointer into the nodes is set again below
+  if (n > sb.m_nodes.capacity()) sb.m_nodes.reserve(n);
+  while (static_cast<int>(node_leaves.size()) < n)
+    node_leaves.push_back(sb.m_ndbvt.insert(btDbvtVolume::FromCR(btVector3(0, 0, 0), margin),
+                                            &parked_node));
+  sb.m_nodes.resize(n, parked_node);  // a zeroed fill (resize's default one is not)
+  sb.m_X.resize(n, btVector3(0, 0, 0));
+  // nodes as btSoftBody's constructor makes them: zeroed, at rest, 1 / mass
+  for (int i = 0; i < n; ++i) {
+    const int g = patch_nodes[i];
+    btSoftBody::Node& nd = sb.m_nodes[i];
+    std::memset(static_cast<void*>(&nd), 0, sizeof(nd));  // as Bullet's ZeroInitialize
+    nd.m_x = nd.m_q = ToBt(wall.rest_mm[g]);
+    const btScalar mass =
+        role[g] == NodeRole::kDynamic ? static_cast<btScalar>(wall.mass_kg[g]) : btScalar(0);
+    nd.m_im = mass > 0 ? 1 / mass : 0;
+    nd.m_leaf = node_leaves[i];
+    nd.m_leaf->data = &nd;
+    nd.m_material = sb.m_materials[0];
+    sb.m_X[i] = nd.m_x;
+  }
+  for (size_t i = n; i < node_leaves.size(); ++i) node_leaves[i]->data = &parked_node;
   // links from mesh edges with at least one dynamic end; rest lengths from
-  // the rest positions the body was built with
+  // the rest positions
+  sb.m_links.resize(0);  // keeps the capacity (clear() would free it)
   for (int g : patch_nodes) {
     for (int e : wall.node_edges[g]) {
       const auto [a, b] = wall.edges[e];
@@ -90,23 +167,23 @@ void World::Impl::BuildPatch(double center_arc) {
       sb.appendLink(local[a], local[b]);
     }
   }
-  sb.updateConstants();
+  // updateConstants() without its node-area averaging, which allocates: with
+  // no faces both ways give every node area 0
+  sb.resetLinkRestLengths();
+  sb.updateLinkConstants();
+  sb.updateArea(false);
   sb.m_bUpdateRtCst = false;
   // then the current state
-  for (size_t i = 0; i < patch_nodes.size(); ++i) {
+  for (int i = 0; i < n; ++i) {
     const int g = patch_nodes[i];
-    btSoftBody::Node& n = sb.m_nodes[static_cast<int>(i)];
-    n.m_x = n.m_q = ToBt(pos[g]);
-    n.m_v = role[g] == NodeRole::kDynamic ? ToBt(vel[g]) : btVector3(0, 0, 0);
-    n.m_f.setZero();
+    btSoftBody::Node& nd = sb.m_nodes[i];
+    nd.m_x = nd.m_q = ToBt(pos[g]);
+    nd.m_v = role[g] == NodeRole::kDynamic ? ToBt(vel[g]) : btVector3(0, 0, 0);
+    nd.m_f.setZero();
+    btDbvtVolume vol = btDbvtVolume::FromCR(nd.m_x, margin);
+    sb.m_ndbvt.update(nd.m_leaf, vol);  // reuses the tree's nodes
   }
-  // triangles for the guard's crossing test
-  patch_triangles.clear();
-  for (const auto& t : model.mesh.triangles) {
-    if (local[t[0]] >= 0 && local[t[1]] >= 0 && local[t[2]] >= 0)
-      patch_triangles.emplace_back(local[t[0]], local[t[1]], local[t[2]]);
-  }
-  world->addSoftBody(patch.get(), 2, 0);  // no Bullet collision pairs
+  sb.updateBounds();
 }
 
 void World::Impl::SyncFromPatch() {

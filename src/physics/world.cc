@@ -35,6 +35,7 @@ World::Impl::Impl(const geometry::ColonModel& m, const WorldConfig& c)
   role.assign(n, NodeRole::kOutside);
   local.assign(n, -1);
   relaxing_flag.assign(n, 0);
+  ReservePatchCapacity();
 }
 
 World::Impl::~Impl() { DestroyBullet(); }
@@ -84,6 +85,7 @@ void World::Impl::BuildBullet() {
   capsule->setActivationState(DISABLE_DEACTIVATION);
   capsule->setSleepingThresholds(0, 0);
   world->addRigidBody(capsule.get(), 1, 0);  // no Bullet collision pairs
+  CreatePatchBody();
 }
 
 CapsuleState World::Impl::ReadCapsule() const {
@@ -328,8 +330,17 @@ World::~World() = default;
 
 void World::Reset(const geometry::Pose& tip) {
   Impl& w = *impl_;
-  // a fresh Bullet world each episode: nothing carries over, bit for bit
-  w.BuildBullet();
+  // one Bullet world for the World's life (a new one allocates thousands of
+  // blocks). What a step reads is put back as a fresh world has it: the
+  // capsule's state (WriteCapsule), the soft body (refilled by BuildPatch)
+  // and the solver's seed. The rest holds nothing a number depends on: no
+  // collision pairs (filter masks 0), so the broadphase's trees, the
+  // dispatcher and the sparse SDF (never queried) reach no result.
+  if (!w.world) {
+    w.BuildBullet();
+  } else {
+    w.solver->reset();
+  }
   w.patch_nodes.clear();
   w.dynamic_local.clear();
   w.patch_triangles.clear();
@@ -416,6 +427,7 @@ const WallState& World::wall() const { return impl_->wall_state; }
 const std::vector<Eigen::Vector3f>& World::surface_vertices_mm() const { return impl_->surface; }
 double World::sim_time_s() const { return impl_->time_s; }
 int World::patch_nodes() const { return static_cast<int>(impl_->dynamic_local.size()); }
+long World::patch_rebuilds() const { return impl_->rebuilds; }
 const WorldConfig& World::config() const { return impl_->cfg; }
 
 }  // namespace colonsim::physics

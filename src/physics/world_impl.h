@@ -37,15 +37,23 @@ struct World::Impl {
   ~Impl();
 
   // ---------------------------------- Bullet ---------------------------------
-  // (re)creates the Bullet world and the capsule body; drops the patch
+  // creates the Bullet world, the capsule body and the (empty) soft body; one
+  // set for the World's life, so Reset and patch rebuilds allocate nothing
   void BuildBullet();
   void DestroyBullet();
   CapsuleState ReadCapsule() const;
   void WriteCapsule(const Eigen::Vector3d& center, const Eigen::Quaterniond& q);
 
   // ---------------------------------- patch ----------------------------------
+  // sizes of the largest patch anywhere on the colon; reserves our buffers
+  void ReservePatchCapacity();
+  // the soft body, made once with room for the largest patch (patch.cc)
+  void CreatePatchBody();
   // rebuilds the simulated patch around arc length `center_arc` (patch.cc)
   void BuildPatch(double center_arc);
+  // refills the soft body in place with patch_nodes, as a new one built
+  // from their rest positions would be, then sets their current state
+  void RefillPatchBody();
   // copies positions and velocities of the dynamic nodes out of Bullet
   void SyncFromPatch();
   // implicit rest spring-dampers of the dynamic nodes, as velocity changes
@@ -96,7 +104,16 @@ struct World::Impl {
   std::vector<int> dynamic_local;    // patch-local indices of dynamic nodes
   std::vector<Eigen::Vector3i> patch_triangles;  // patch-local indices
   double patch_center_arc = 0;
+  long rebuilds = 0;
   std::vector<int> contact_candidates;  // scratch of ResolveContacts
+  std::vector<int> old_patch_nodes;     // scratch of BuildPatch
+  // the largest patch: nodes, links and triangles reserved for
+  int max_patch_nodes = 0, max_patch_links = 0, max_patch_triangles = 0;
+  // Bullet's node-tree leaves, one per soft-body node slot ever made; those
+  // of unused slots stay in the tree pointing at `parked_node` (the tree only
+  // serves Bullet's collisions, which are off: contact is ours)
+  std::vector<btDbvtNode*> node_leaves;
+  btSoftBody::Node parked_node;  // zeroed in CreatePatchBody
 
   Eigen::Vector3d lead_mm = Eigen::Vector3d::Zero();  // where the magnet holds the capsule, relative
   Eigen::Vector3d lead_rad = Eigen::Vector3d::Zero();  // and in orientation (world axes)

@@ -1,3 +1,5 @@
 add_library(colonsim_physics_testing STATIC tube_model.cc)
 target_link_libraries(colonsim_physics_testing PUBLIC colonsim_physics)
 colonsim_add_test(physics_test SOURCES world_test.cc DEPS colonsim_physics_testing)
+# malloc, calloc and realloc are interposed in this binary only
+colonsim_add_test(physics_alloc_test SOURCES alloc_test.cc DEPS colonsim_physics_testing)

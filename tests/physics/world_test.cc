@@ -250,6 +250,30 @@ TEST(WorldTest, SameCommandsGiveBitwiseIdenticalStates) {
   EXPECT_EQ(Fingerprint(a), first);
 }
 
+// Reset keeps the Bullet world, its capsule and soft body (a new one
+// allocates thousands of blocks) and must still give every episode bit for
+// bit as a fresh world does, after any other episode in between
+TEST(WorldTest, ReusedWorldRunsAnEpisodeAsAFreshOne) {
+  const geometry::ColonModel tube = testing::BentTube();
+  World used(tube, WorldConfig{});
+  used.Reset(testing::PoseAtArc(tube, 700));
+  uint64_t r = 99;
+  for (int i = 0; i < 300; ++i) used.Step(RandomCommand(r), kDt);
+  const geometry::Pose start = testing::PoseAtArc(tube, 60);
+  used.Reset(start);
+  World fresh(tube, WorldConfig{});
+  fresh.Reset(start);
+  const long rebuilds = used.patch_rebuilds();
+  uint64_t ru = 7, rf = 7;
+  for (int i = 0; i < 300; ++i) {
+    used.Step(RandomCommand(ru), kDt);
+    fresh.Step(RandomCommand(rf), kDt);
+    ASSERT_EQ(Fingerprint(used), Fingerprint(fresh)) << "step " << i;
+    ASSERT_EQ(used.tip_velocity_mm_s(), fresh.tip_velocity_mm_s()) << "step " << i;
+  }
+  EXPECT_GE(used.patch_rebuilds() - rebuilds, 3) << "the episode must rebuild its patch";
+}
+
 // the long run: random steering with insertion always on; every step ends
 // with the capsule inside the (deformed) lumen or records a perforation and
 // recovers; all finite; afterwards the wall returns to rest

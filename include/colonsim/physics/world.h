@@ -43,6 +43,8 @@ class World {
   double sim_time_s() const;
   // wall nodes simulated in the current patch (for benchmarks and reports)
   int patch_nodes() const;
+  // patch rebuilds since construction, Reset's included (for tests)
+  long patch_rebuilds() const;
   const WorldConfig& config() const;
 
  private:
