@@ -13,7 +13,7 @@ add_compile_options(-Wall -Wextra)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Bullet REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
 find_package(assimp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)

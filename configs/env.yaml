@@ -28,7 +28,7 @@ reward:
 rule_based:
   beta_per_px: 0.0625           # eq. (1) gain, action units per px of error at 128 px (ours)
   continuous: false             # rotate by beta*error, or round it onto {-1,0,+1} (ours)
-supervision:                    # eval --supervised: the paper's protocol with a simulated user
+supervision:                    # colonsim supervise / teleop: the paper's protocol (simulated user: supervise)
   search_steps: 50              # steps without a lumen before DVC asks for the user (paper: 50)
   search_steps_rule_based: 0    # the rule-based controller asks at once (paper)
   unsafe_wall_mm: 15            # mm, wall pushed this far: the user overrides (ours; half a perforation)
@@ -36,3 +36,5 @@ supervision:                    # eval --supervised: the paper's protocol with a
   handback_ld: 0.25             # -, the user hands back once the lumen is this centred (ours)
   lookahead_mm: 30              # mm, the user steers at the centreline this far ahead (ours)
   deadband_deg: 3               # deg, the user leaves smaller errors alone (ours)
+  reaction_delay_s: 0.3         # s, the user acts this long after a demand or unsafe motion (ours; a simple reaction time)
+  skill: 1.0                    # -, share of the user's steps that steer right, the rest random (ours)

@@ -8,6 +8,8 @@ packages=(
   libopencv-dev libassimp-dev
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # the teleop window's headless test: a virtual display, key presses, a screenshot
+  xvfb xdotool x11-apps imagemagick
   # the PyTorch reference for the learner's tests and benchmark (tools/ only)
   python3-torch python3-numpy libopenblas0-pthread
 )

@@ -16,14 +16,6 @@ namespace colonsim::app {
 namespace fs = std::filesystem;
 namespace {
 
-Config LoadRootConfig(const std::string& path) {
-  if (path.empty()) {
-    const std::string fallback = std::string(COLONSIM_ROOT) + "/configs/env.yaml";
-    return fs::exists(fallback) ? Config::LoadFile(fallback) : Config();
-  }
-  return Config::LoadFile(path);
-}
-
 void WriteTables(const std::vector<metrics::TableEntry>& entries, const std::string& dir) {
   const auto table = metrics::BuildComparisonTable(entries);
   std::error_code ec;
@@ -41,7 +33,7 @@ void AddEvalCommand(CLI::App& app) {
     std::string colons = "C0", controller = "rule-based", out, config, centerline;
     int episodes = 10, threads = 1, video_size = 1024;
     uint64_t seed = 0;
-    bool video = false, table = false, supervised = false;
+    bool video = false, table = false;
   };
   auto a = std::make_shared<Args>();
   auto* e = app.add_subcommand("eval", "Evaluate a controller on colon models (headless)");
@@ -56,9 +48,6 @@ void AddEvalCommand(CLI::App& app) {
   e->add_flag("--video", a->video, "write the first episode's view as a video");
   e->add_option("--video-size", a->video_size, "video frame size in px")->capture_default_str();
   e->add_flag("--table", a->table, "print and write the paper's comparison table");
-  e->add_flag("--supervised", a->supervised,
-              "the paper's supervision protocol: a simulated user takes over when the controller asks "
-              "(lumen lost) or moves unsafely; counts overrides and demands");
   e->callback([a] {
     const Config root = LoadRootConfig(a->config);
     const auto colons = SplitComma(a->colons);
@@ -77,18 +66,10 @@ void AddEvalCommand(CLI::App& app) {
       req.video = a->video;
       req.video_size = a->video_size;
       req.threads = a->threads;
-      req.supervised = a->supervised;
       const EvalResult r = Evaluate(req, root, &StopRequested());
       const auto* success = metrics::FindMetric(r.summary, "success");
       std::printf("%s: %d episodes, success %.2f -> %s/summary.json%s\n", colon.c_str(), r.summary.episodes,
                   success ? success->mean : 0.0, req.out_dir.c_str(), r.interrupted ? " (interrupted)" : "");
-      if (req.supervised) {
-        // the paper's supervision figures: mean +- std per run
-        const auto* o = metrics::FindMetric(r.summary, "overrides");
-        const auto* d = metrics::FindMetric(r.summary, "demands");
-        std::printf("%s: supervision: overrides %.2f +- %.2f, demanded %.2f +- %.2f per episode\n", colon.c_str(),
-                    o->mean, o->std, d->mean, d->std);
-      }
       entries.push_back(metrics::ToTableEntry(metrics::ReadSummaryJson((fs::path(req.out_dir) / "summary.json").string())));
       if (r.interrupted) break;
     }

@@ -30,6 +30,14 @@ std::unique_ptr<control::Controller> MakeController(const std::string& spec, con
   throw Error("controller '" + spec + "': unknown (use rule-based, random or policy:PATH)");
 }
 
+Config LoadRootConfig(const std::string& path) {
+  if (path.empty()) {
+    const std::string fallback = std::string(COLONSIM_ROOT) + "/configs/env.yaml";
+    return fs::exists(fallback) ? Config::LoadFile(fallback) : Config();
+  }
+  return Config::LoadFile(path);
+}
+
 std::vector<std::string> SplitComma(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream in(s);
@@ -91,7 +99,7 @@ metrics::Episode RunEpisode(env::ColonEnv& env, control::Controller& controller,
   ep.steps.reserve(std::min(env.config().horizon_steps, 20000));
   env.Reset(seed);
   controller.Reset(seed);
-  if (supervisor) supervisor->Reset();
+  if (supervisor) supervisor->Reset(seed);
   for (;;) {
     if (stop && stop->load()) {
       ep.end = metrics::EpisodeEnd::kInterrupted;
@@ -124,13 +132,16 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
   const int threads = std::max(1, std::min(req.threads, req.episodes));
   std::vector<std::unique_ptr<env::ColonEnv>> envs;
   std::vector<std::unique_ptr<control::Controller>> controllers;
+  std::vector<std::unique_ptr<control::SimulatedUser>> users;
   std::vector<std::unique_ptr<control::Supervisor>> supervisors;
   const control::SupervisionConfig sup = control::SupervisionConfigFromYaml(root.Section("supervision"));
-  const int search_steps = req.controller == "rule-based" ? sup.search_steps_rule_based : sup.search_steps;
   for (int t = 0; t < threads; ++t) {
     controllers.push_back(MakeController(req.controller, root));
     envs.push_back(std::make_unique<env::ColonEnv>(model, env_config));
-    if (req.supervised) supervisors.push_back(std::make_unique<control::Supervisor>(sup, search_steps));
+    if (!req.supervised) continue;
+    users.push_back(std::make_unique<control::SimulatedUser>(sup, env_config.dt_s()));
+    supervisors.push_back(
+        std::make_unique<control::Supervisor>(users.back().get(), control::SearchSteps(sup, req.controller)));
   }
   root.CheckAllUsed();
   std::error_code ec;

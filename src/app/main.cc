@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   colonsim::app::AddColonsCommand(app);
   colonsim::app::AddRenderCommand(app);
   colonsim::app::AddEvalCommand(app);
+  colonsim::app::AddSuperviseCommand(app);
+  colonsim::app::AddTeleopCommand(app);
   colonsim::app::AddTrainCommand(app);
   colonsim::app::AddSeedsCommand(app);
   colonsim::app::AddBenchCommand(app);

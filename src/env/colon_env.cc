@@ -106,7 +106,9 @@ StepResult ColonEnv::Step(const Action& action) {
   cmd.pitch_rad_s = -rate * clamp1(action.pitch);
   cmd.yaw_rad_s = rate * clamp1(action.yaw);
   cmd.roll_rad_s = rate * clamp1(action.roll);
-  const bool insert = info_.lumen.detected || !config_.insertion_needs_lumen || action.manual_insertion;
+  const bool insert = action.insertion == Action::Insertion::kPush ||
+                      (action.insertion == Action::Insertion::kAuto &&
+                       (info_.lumen.detected || !config_.insertion_needs_lumen));
   cmd.insertion_mm_s = insert ? config_.insertion_mm_s : 0.0;
   world_.Step(cmd, config_.dt_s());
   ++info_.step;

@@ -33,8 +33,10 @@ const std::vector<MetricField>& Fields() {
       {"sim_time_s", [](const EpisodeMetrics& m) { return m.sim_time_s; }},
       {"path_mm", [](const EpisodeMetrics& m) { return m.path_mm; }},
       {"max_wall_mm", [](const EpisodeMetrics& m) { return m.max_wall_mm; }},
-      {"overrides", [](const EpisodeMetrics& m) { return m.overrides; }},
-      {"demands", [](const EpisodeMetrics& m) { return m.demands; }},
+      {"interventions_override", [](const EpisodeMetrics& m) { return m.interventions_override; }},
+      {"interventions_demanded", [](const EpisodeMetrics& m) { return m.interventions_demanded; }},
+      {"manual_time_s", [](const EpisodeMetrics& m) { return m.manual_time_s; }},
+      {"manual_time_fraction", [](const EpisodeMetrics& m) { return m.manual_time_fraction; }},
       {"mean_reward", [](const EpisodeMetrics& m) { return m.mean_reward; }},
       {"return", [](const EpisodeMetrics& m) { return m.episode_return; }},
   };
@@ -124,12 +126,13 @@ EpisodeMetrics ComputeMetrics(const Episode& episode, const MetricsOptions& opti
   int perforations = 0;
   std::vector<Eigen::Vector3d> positions;
   positions.reserve(s.size());
-  int previous_supervision = 0;
+  int previous_supervision = 0, manual_steps = 0;
   for (const StepRecord& r : s) {
     // an intervention is a switch from the controller to the user
-    if (previous_supervision == 0 && r.supervision == 1) ++m.overrides;
-    if (previous_supervision == 0 && r.supervision == 2) ++m.demands;
+    if (previous_supervision == 0 && r.supervision == 1) ++m.interventions_override;
+    if (previous_supervision == 0 && r.supervision == 2) ++m.interventions_demanded;
     previous_supervision = r.supervision;
+    manual_steps += r.supervision != 0;
     if (r.detected) {
       ld_sum += r.ld;
       ++detected;
@@ -144,6 +147,8 @@ EpisodeMetrics ComputeMetrics(const Episode& episode, const MetricsOptions& opti
   m.perforations = perforations;
   m.average_ld = detected > 0 ? ld_sum / detected : kNaN;
   m.detected_fraction = static_cast<double>(detected) / s.size();
+  m.manual_time_s = manual_steps * episode.dt_s;
+  m.manual_time_fraction = static_cast<double>(manual_steps) / s.size();
   m.mean_reward = m.episode_return / s.size();
   m.jerk_index_cm_s3 = RmsJerk(positions, episode.dt_s, options.jerk_smoothing_window);
   return m;

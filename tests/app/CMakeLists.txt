@@ -1,4 +1,8 @@
 colonsim_add_test(app_test SOURCES evaluation_test.cc DEPS colonsim_app)
+colonsim_add_test(teleop_test SOURCES teleop_test.cc DEPS colonsim_app)
+# the teleop window under Xvfb, driven by synthetic key presses
+add_test(NAME teleop_xvfb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/teleop_xvfb_test.sh $<TARGET_FILE:colonsim>)
+set_tests_properties(teleop_xvfb PROPERTIES TIMEOUT 180)
 # the shipped policy's navigation metrics must not regress
 if(EXISTS ${COLONSIM_ROOT}/assets/policies/dvc_c0.ckpt)
   add_test(NAME policy_regression COMMAND bash ${COLONSIM_ROOT}/tools/regression.sh ${CMAKE_BINARY_DIR})

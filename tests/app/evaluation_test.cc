@@ -54,6 +54,33 @@ TEST_F(EvaluationTest, RuleBasedOnC0WritesValidFilesDeterministically) {
   EXPECT_EQ(metrics::MetricsJson(a.summary).dump(), metrics::MetricsJson(b.summary).dump());
 }
 
+TEST_F(EvaluationTest, SupervisedRunCountsInterventionsAndManualTime) {
+  // C0's rule-based baseline loses the lumen at the splenic flexure: the
+  // simulated user is asked, and its steps are the manual time
+  EvalRequest r = Request("sup");
+  r.episodes = 1;
+  r.supervised = true;
+  const EvalResult res = Evaluate(r, Config(), nullptr);
+  ASSERT_EQ(res.episodes.size(), 1u);
+  const auto& m = res.episodes[0];
+  EXPECT_GE(m.interventions_demanded, 1);
+  const auto traj = metrics::ReadTrajectoryCsv((dir_ / "sup" / "trajectory_0.csv").string());
+  int manual = 0, switches = 0, previous = 0;
+  for (const auto& s : traj) {
+    manual += s.supervision != 0;
+    switches += previous == 0 && s.supervision == 2;
+    previous = s.supervision;
+  }
+  EXPECT_EQ(m.interventions_demanded, switches);
+  EXPECT_NEAR(m.manual_time_s, manual / 30.0, 1e-9);
+  EXPECT_NEAR(m.manual_time_fraction, double(manual) / traj.size(), 1e-12);
+  EXPECT_GT(m.manual_time_fraction, 0);
+  EXPECT_LT(m.manual_time_fraction, 0.5);
+  const auto summary = metrics::ReadSummaryJson((dir_ / "sup" / "summary.json").string());
+  for (const char* key : {"interventions_override", "interventions_demanded", "manual_time_fraction"})
+    EXPECT_NE(metrics::FindMetric(summary.summary, key), nullptr) << key;
+}
+
 TEST_F(EvaluationTest, BadInputIsRefusedBeforeAnyEpisode) {
   EvalRequest r = Request("bad");
   r.episodes = 0;

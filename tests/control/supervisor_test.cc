@@ -1,5 +1,7 @@
-// The supervision protocol on C0: when the controller asks, when the user
-// overrides, when it hands back, and that a supervised baseline gets through.
+// The supervision protocol on C0 with scripted lumen-loss sequences: when the
+// controller asks (rule-based after 1 lost step, DVC after 50), when the user
+// overrides (reversal, after its reaction delay), when it hands back, the
+// counts, and that a supervised baseline gets through.
 #include "colonsim/control/supervisor.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +13,8 @@
 namespace colonsim::control {
 namespace {
 
+using Insertion = env::Action::Insertion;
+
 std::shared_ptr<const geometry::ColonModel> C0() {
   static auto m = std::make_shared<const geometry::ColonModel>(
       geometry::GenerateColon(geometry::NamedColonParams(0), "C0"));
@@ -18,70 +22,152 @@ std::shared_ptr<const geometry::ColonModel> C0() {
 }
 
 bool Same(const env::Action& a, const env::Action& b) {
-  return a.pitch == b.pitch && a.yaw == b.yaw && a.roll == b.roll && a.manual_insertion == b.manual_insertion;
+  return a.pitch == b.pitch && a.yaw == b.yaw && a.roll == b.roll && a.insertion == b.insertion;
 }
 
-TEST(SupervisorTest, AsksAfterSearchStepsWithoutALumen) {
+SupervisionConfig Instant() {
+  SupervisionConfig c;
+  c.reaction_delay_s = 0;
+  return c;
+}
+
+// the tip in the straight descending colon, looking down the lumen (seen) or
+// at its side wall with the capsule's body across the lumen, touching
+// nothing (lost); one still step so the env detects
+void Show(env::ColonEnv& env, bool lumen) {
+  const auto& cl = C0()->centerline;
+  if (lumen) {
+    env.PlaceTip(render::CenterlineView(cl, 450));
+  } else {
+    const Eigen::Vector3d across = cl.TangentAt(450).unitOrthogonal();
+    geometry::Pose side;
+    side.orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), across);
+    side.position_mm = cl.PointAt(450) + 17 * across;
+    env.PlaceTip(side);
+  }
+  env::Action hold;
+  hold.insertion = Insertion::kHold;
+  env.Step(hold);
+  ASSERT_EQ(env.info().lumen.detected, lumen);
+}
+
+// plays `script` ('+' lumen seen, '-' lost) through the supervisor; returns
+// the mode after each step as a string (a autonomous, o override, d demanded)
+std::string Play(env::ColonEnv& env, Supervisor& sup, const std::string& script) {
+  std::string modes;
+  const env::Action mine{0, 1, 0};
+  for (char c : script) {
+    Show(env, c == '+');
+    const env::Action out = sup.Filter(env, mine);
+    modes += "aod"[static_cast<int>(sup.mode())];
+    if (sup.mode() == Supervisor::Mode::kAutonomous) {
+      EXPECT_TRUE(Same(out, mine));
+    }
+  }
+  return modes;
+}
+
+TEST(SupervisorTest, RuleBasedAsksAfterOneLostStep) {
+  const SupervisionConfig cfg = Instant();
+  ASSERT_EQ(SearchSteps(cfg, "rule-based"), 0);
   env::ColonEnv env(C0(), env::EnvConfig{});
   env.Reset(1);
-  Supervisor sup(SupervisionConfig{}, 5);
-  sup.Reset();
-  const env::Action mine{};  // holds still: the lumen stays lost
-  // the lumen is seen at the start: the controller drives
-  ASSERT_TRUE(env.info().lumen.detected);
-  EXPECT_TRUE(Same(sup.Filter(env, mine), mine));
-  // from the middle of the straight descending colon, look at its side wall
-  // (no contact, so nothing is unsafe): no lumen in view
-  const auto& cl = C0()->centerline;
-  const Eigen::Vector3d across = cl.TangentAt(450).unitOrthogonal();
-  geometry::Pose side;
-  side.orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), across);
-  side.position_mm = cl.PointAt(450) + 17 * across;  // the capsule's body spans the lumen
-  env.PlaceTip(side);
-  env.Step(mine);
-  sup.Reset();
-  ASSERT_FALSE(env.info().lumen.detected);
-  // five lost steps are the controller's to search; the sixth asks the user
-  for (int k = 0; k < 4; ++k) {
-    EXPECT_TRUE(Same(sup.Filter(env, mine), mine)) << k;
-    env.Step(mine);
-    ASSERT_FALSE(env.info().lumen.detected);
-  }
-  EXPECT_TRUE(Same(sup.Filter(env, mine), mine));
-  const env::Action user = sup.Filter(env, mine);
-  EXPECT_EQ(sup.mode(), Supervisor::Mode::kDemanded);
+  SimulatedUser user(cfg, env.config().dt_s());
+  Supervisor sup(&user, SearchSteps(cfg, "rule-based"));
+  sup.Reset(1);
+  EXPECT_EQ(Play(env, sup, "++-"), "aad");
   EXPECT_EQ(sup.demands(), 1);
+  // help once per loss, not once per step; the user hands back once the lumen
+  // is centred, and the next loss asks again
+  EXPECT_EQ(Play(env, sup, "--++-"), "ddaad");
+  EXPECT_EQ(sup.demands(), 2);
   EXPECT_EQ(sup.overrides(), 0);
-  EXPECT_TRUE(user.manual_insertion);
-  // it asks once per episode of help, not once per step
-  sup.Filter(env, mine);
-  EXPECT_EQ(sup.demands(), 1);
 }
 
-TEST(SupervisorTest, OverridesAReversalAndHandsBackOnTheWayIn) {
-  const auto& cl = C0()->centerline;
+TEST(SupervisorTest, DvcSearchesFiftyStepsBeforeItAsks) {
+  const SupervisionConfig cfg = Instant();
+  ASSERT_EQ(SearchSteps(cfg, "policy:assets/policies/dvc_c0.ckpt"), 50);
   env::ColonEnv env(C0(), env::EnvConfig{});
   env.Reset(2);
-  Supervisor sup(SupervisionConfig{}, 50);
-  sup.Reset();
+  SimulatedUser user(cfg, env.config().dt_s());
+  Supervisor sup(&user, 50);
+  sup.Reset(2);
+  // 50 lost steps are the controller's to search; a lumen seen in between
+  // restarts its count; the 51st lost step in a row asks the user
+  EXPECT_EQ(Play(env, sup, std::string(50, '-') + "+" + std::string(50, '-')), std::string(101, 'a'));
+  EXPECT_EQ(sup.demands(), 0);
+  EXPECT_EQ(Play(env, sup, "-"), "d");
+  EXPECT_EQ(sup.demands(), 1);
+  // while it drives (no reaction delay here) the user inserts by hand
+  EXPECT_EQ(sup.Filter(env, env::Action{}).insertion, Insertion::kPush);
+}
+
+TEST(SupervisorTest, OverridesAReversalAfterItsReactionDelay) {
+  const auto& cl = C0()->centerline;
+  SupervisionConfig cfg;
+  cfg.reaction_delay_s = 0.3;  // 9 steps at 30 Hz
+  env::ColonEnv env(C0(), env::EnvConfig{});
+  env.Reset(2);
+  SimulatedUser user(cfg, env.config().dt_s());
+  Supervisor sup(&user, 50);
+  sup.Reset(2);
   env.PlaceTip(render::CenterlineView(cl, 450));  // the straight descending colon
   env.Step(env::Action{});
-  EXPECT_EQ(sup.Filter(env, env::Action{}).manual_insertion, false);
-  // 30 mm behind the furthest point reached: unsafe, the user takes over
-  env.PlaceTip(render::CenterlineView(cl, 420));
-  env.Step(env::Action{});
-  const env::Action user = sup.Filter(env, env::Action{});
-  EXPECT_EQ(sup.mode(), Supervisor::Mode::kOverride);
+  EXPECT_EQ(sup.Filter(env, env::Action{}).insertion, Insertion::kAuto);
+  // 30 mm behind the furthest point reached: unsafe; the user notices after
+  // 9 steps and takes over on the 10th
+  int took_over_at = -1;
+  for (int k = 0; k < 20 && took_over_at < 0; ++k) {
+    env.PlaceTip(render::CenterlineView(cl, 420));
+    env.Step(env::Action{});
+    sup.Filter(env, env::Action{});
+    if (sup.mode() == Supervisor::Mode::kOverride) took_over_at = k;
+  }
+  EXPECT_EQ(took_over_at, 9);
   EXPECT_EQ(sup.overrides(), 1);
-  EXPECT_TRUE(user.manual_insertion);
+  // and it reacts as late once in control: held still, then pushing
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(sup.Filter(env, env::Action{}).insertion, Insertion::kHold) << k;
+  EXPECT_EQ(sup.Filter(env, env::Action{}).insertion, Insertion::kPush);
   // back at the furthest point, looking down the lumen: control returns
   env.PlaceTip(render::CenterlineView(cl, 453));
   env.Step(env::Action{});
   ASSERT_TRUE(env.info().lumen.detected);
-  ASSERT_LE(env.info().lumen.ld, SupervisionConfig{}.handback_ld);
+  ASSERT_LE(env.info().lumen.ld, cfg.handback_ld);
   const env::Action mine{0, 1, 0};
   EXPECT_TRUE(Same(sup.Filter(env, mine), mine));
   EXPECT_EQ(sup.mode(), Supervisor::Mode::kAutonomous);
+  EXPECT_EQ(sup.overrides(), 1);
+}
+
+TEST(SupervisorTest, AnUnskilledUserSteersAtRandomButReproducibly) {
+  const auto& cl = C0()->centerline;
+  env::ColonEnv env(C0(), env::EnvConfig{});
+  env.Reset(4);
+  // the tip turned 30 degrees off the centreline: a skilled user always
+  // steers back the same way; one of skill 0 anyhow, the same for a seed
+  geometry::Pose off = render::CenterlineView(cl, 450);
+  off.orientation = off.orientation * Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY());
+  env.PlaceTip(off);
+  env.Step(env::Action{});
+  auto commands = [&](double skill, uint64_t seed) {
+    SupervisionConfig cfg = Instant();
+    cfg.skill = skill;
+    SimulatedUser user(cfg, env.config().dt_s());
+    user.Reset(seed);
+    user.TakeOver();
+    std::vector<int> yaw;
+    for (int k = 0; k < 300; ++k) yaw.push_back(static_cast<int>(user.Steer(env).yaw));
+    return yaw;
+  };
+  const auto skilled = commands(1.0, 7);
+  for (int y : skilled) ASSERT_EQ(y, skilled[0]);
+  ASSERT_NE(skilled[0], 0);
+  const auto random = commands(0.0, 7);
+  int off_course = 0;
+  for (size_t k = 0; k < random.size(); ++k) off_course += random[k] != skilled[k];
+  EXPECT_NEAR(off_course / 300.0, 2.0 / 3.0, 0.1);  // uniform over {-1, 0, 1}
+  EXPECT_EQ(commands(0.0, 7), random);
+  EXPECT_NE(commands(0.0, 8), random);
 }
 
 TEST(SupervisorTest, SupervisedBaselineReachesTheCaecumOfC0) {
@@ -89,9 +175,10 @@ TEST(SupervisorTest, SupervisedBaselineReachesTheCaecumOfC0) {
   // with the user taking over there it gets through
   env::ColonEnv env(C0(), env::EnvConfig{});
   RuleBasedController rb(RuleBasedConfig{});
-  Supervisor sup(SupervisionConfig{}, 0);
+  SimulatedUser user(SupervisionConfig{}, env.config().dt_s());
+  Supervisor sup(&user, 0);
   env.Reset(3);
-  sup.Reset();
+  sup.Reset(3);
   env::StepResult r;
   while (!r.done) r = env.Step(sup.Filter(env, rb.Act(env.observation(), env.info().lumen)));
   EXPECT_EQ(r.end, env::EndReason::kCaecum);

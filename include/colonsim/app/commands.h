@@ -20,6 +20,10 @@ void AddColonsCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);
 // eval, table: headless evaluation and its comparison table
 void AddEvalCommand(CLI::App& app);
+// supervise: the paper's supervision study with a simulated user
+void AddSuperviseCommand(CLI::App& app);
+// teleop: a window to drive or supervise the capsule by keyboard or joystick
+void AddTeleopCommand(CLI::App& app);
 // train: PPO in process, with checkpoints and --resume
 void AddTrainCommand(CLI::App& app);
 // seeds: K trainings, each evaluated, Table I over seeds

@@ -40,6 +40,9 @@ struct EvalResult {
   bool interrupted = false;
 };
 
+// the YAML config at `path`, or configs/env.yaml when it is empty
+Config LoadRootConfig(const std::string& path);
+
 // "C0,C1,,C2" -> {"C0", "C1", "C2"}
 std::vector<std::string> SplitComma(const std::string& s);
 

@@ -1,13 +1,14 @@
 // The paper's supervision protocol ("Supervision", control strategies 2 and
-// 3) with a simulated user: the autonomous controller asks for help when it
-// has not seen the lumen for `search_steps` (rule-based: at once; DVC: after
-// 50 steps), and the user overrides it on unsafe motion (pressing the wall,
-// going back). While in control the user steers at the centreline ahead; it
-// hands back once the lumen is seen near the centre and the motion is safe.
-// The user is the one privileged party: it sees the pose and the centreline,
-// as a person sees the whole screen and knows the anatomy.
+// 3): the autonomous controller asks for help when it has not seen the lumen
+// for `search_steps` (rule-based: at once; DVC: after 50 steps), and the user
+// may override it on unsafe motion (pressing the wall, going back). While in
+// control the user steers; it hands back once the lumen is centred again.
+// The user is either simulated (below: privileged state, a reaction delay
+// and a skill) or a person at the keyboard (app/teleop).
 #ifndef COLONSIM_CONTROL_SUPERVISOR_H_
 #define COLONSIM_CONTROL_SUPERVISOR_H_
+
+#include <random>
 
 #include "colonsim/common/config.h"
 #include "colonsim/env/colon_env.h"
@@ -22,19 +23,65 @@ struct SupervisionConfig {
   double handback_ld = 0.25;       // lumen this centred (LD) before the user hands back (ours)
   double lookahead_mm = 30;        // the user steers at the centreline this far ahead (ours)
   double deadband_deg = 3;         // the user leaves smaller errors alone (ours)
+  double reaction_delay_s = 0.3;   // the user acts this long after a demand or an unsafe motion (ours)
+  double skill = 1.0;              // share of steps the user's command is right, else random (ours)
 };
 SupervisionConfig SupervisionConfigFromYaml(const Config& cfg);
+
+// ---------------------------------------------------------------- the user
+
+// whoever supervises: asked every step, in the protocol's order
+class User {
+ public:
+  virtual ~User() = default;
+  // a new episode
+  virtual void Reset(uint64_t seed) { (void)seed; }
+  // while the controller drives: take control now (an override)?
+  virtual bool Overrides(const env::ColonEnv& env) = 0;
+  // control has just passed to the user (by override or by demand)
+  virtual void TakeOver() {}
+  // while the user drives: the command
+  virtual env::Action Steer(const env::ColonEnv& env) = 0;
+  // while the user drives: give control back now?
+  virtual bool HandsBack(const env::ColonEnv& env) = 0;
+};
+
+// a simulated user for headless studies: it sees the pose and the
+// centreline, as a person sees the whole screen and knows the anatomy
+class SimulatedUser : public User {
+ public:
+  SimulatedUser(const SupervisionConfig& config, double dt_s);
+  void Reset(uint64_t seed) override;
+  // unsafe for longer than the reaction delay: wall pressed or tip gone back
+  bool Overrides(const env::ColonEnv& env) override;
+  void TakeOver() override { steps_in_control_ = 0; }
+  // idle for the reaction delay, then one discrete step per axis towards the
+  // centreline ahead, inserting by hand; with probability 1 - skill a random
+  // command instead
+  env::Action Steer(const env::ColonEnv& env) override;
+  // the lumen seen near the centre, the wall let go, the tip on its way in
+  bool HandsBack(const env::ColonEnv& env) override;
+
+ private:
+  SupervisionConfig config_;
+  int delay_steps_;
+  int unsafe_steps_ = 0;
+  int steps_in_control_ = 0;
+  std::mt19937_64 rng_;
+};
+
+// -------------------------------------------------------------- the protocol
 
 class Supervisor {
  public:
   enum class Mode { kAutonomous = 0, kOverride = 1, kDemanded = 2 };
 
-  // search_steps: the controller's patience without a lumen (see the config)
-  Supervisor(const SupervisionConfig& config, int search_steps)
-      : config_(config), search_steps_(search_steps) {}
+  // search_steps: the controller's patience without a lumen (see the config);
+  // `user` must outlive the supervisor
+  Supervisor(User* user, int search_steps) : user_(user), search_steps_(search_steps) {}
 
   // a new episode: autonomous, counters zero
-  void Reset();
+  void Reset(uint64_t seed);
   // the action to apply after the controller proposed `autonomous` for the
   // env's current state; switches between the controller and the user
   env::Action Filter(const env::ColonEnv& env, const env::Action& autonomous);
@@ -44,16 +91,16 @@ class Supervisor {
   int demands() const { return demands_; }
 
  private:
-  env::Action UserAction(const env::ColonEnv& env) const;
-  bool Unsafe(const env::EnvInfo& info, double behind_mm) const;
-
-  SupervisionConfig config_;
+  User* user_;
   int search_steps_;
   Mode mode_ = Mode::kAutonomous;
   int lost_steps_ = 0;
   int overrides_ = 0;
   int demands_ = 0;
 };
+
+// the search patience of a controller spec ("rule-based": at once)
+int SearchSteps(const SupervisionConfig& config, const std::string& controller);
 
 }  // namespace colonsim::control
 

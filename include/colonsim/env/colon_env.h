@@ -22,9 +22,11 @@ namespace colonsim::env {
 // turns it right (image +x), roll +1 turns the image clockwise.
 struct Action {
   double pitch = 0, yaw = 0, roll = 0;
-  // a person at the joystick inserts whether or not the detector sees the
-  // lumen (the supervision protocol's manual control); agents never set it
-  bool manual_insertion = false;
+  // kAuto: the paper's rule, insert while the lumen is detected. A person at
+  // the joystick (the supervision protocol's manual control) pushes or holds
+  // whatever the detector says; agents never set it.
+  enum class Insertion { kAuto, kPush, kHold };
+  Insertion insertion = Insertion::kAuto;
 };
 
 enum class EndReason { kNone, kCaecum, kBackAtStart, kHorizon, kFailure };

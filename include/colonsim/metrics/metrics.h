@@ -54,8 +54,11 @@ struct EpisodeMetrics {
   double sim_time_s = 0;   // steps * dt
   double path_mm = 0;      // tip path length
   double max_wall_mm = 0;  // largest wall displacement of the episode
-  double overrides = 0;    // supervision: times the user took over on unsafe motion
-  double demands = 0;      // supervision: times the controller asked for the user
+  // supervision (0 without it)
+  double interventions_override = 0;  // times the user took over on unsafe motion
+  double interventions_demanded = 0;  // times the controller asked for the user
+  double manual_time_s = 0;           // time the user drove (a workload proxy)
+  double manual_time_fraction = 0;    // its share of the episode
   double mean_reward = 0;
   double episode_return = 0;  // undiscounted sum of rewards
   // wall-clock (not deterministic; never in summary.json "metrics")
