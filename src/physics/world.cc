@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "bullet_pool.h"
 #include "colonsim/common/error.h"
 #include "colonsim/physics/world_config.h"
 #include "world_impl.h"
@@ -24,6 +25,7 @@ bool Finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 World::Impl::Impl(const geometry::ColonModel& m, const WorldConfig& c)
     : model(m), cfg(c), wall(BuildWallModel(m, c.wall)) {
+  InstallBulletPool();  // before any Bullet object: a step then allocates nothing
   Validate(cfg);
   radius_mm = 0.5 * cfg.capsule.diameter_mm;
   half_segment_mm = 0.5 * cfg.capsule.length_mm - radius_mm;

@@ -1,7 +1,9 @@
 // Counts heap allocations for the no-allocation tests: include it from
 // exactly one file of a test executable. glibc lets an executable interpose
-// malloc, calloc and realloc; free stays glibc's. Bullet allocates through
-// calloc (Debian's 3.24 btAlignedAlloc), so MallocCount alone does not see it.
+// malloc, calloc and realloc; free stays glibc's. Bullet's default allocator
+// uses calloc (Debian's 3.24 btAlignedAlloc), which MallocCount alone does not
+// see; the physics module's pool (src/physics/bullet_pool.h) takes its blocks
+// from malloc.
 #ifndef COLONSIM_TESTS_COMMON_MALLOC_COUNTER_H_
 #define COLONSIM_TESTS_COMMON_MALLOC_COUNTER_H_
 

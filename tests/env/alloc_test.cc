@@ -1,12 +1,13 @@
 // The env's hot path: malloc, calloc and realloc are interposed for this
-// test binary and counted around Reset and Step. Between two rebuilds of the
-// physics patch (every wall.patch_recentre_mm of travel) a step mallocs
-// nothing of its own: all it mallocs is what Mesa's llvmpipe allocates inside
-// a draw (its scene bins), measured here on a second renderer drawing the
-// same view. (Bullet callocs 4 scratch arrays per substep in
-// btSoftBody::applyClusters, also without clusters; tests/physics/alloc_test.cc
-// counts them.) After a first episode, Reset reuses the physics world and
-// allocates only its first view's draw.
+// test binary and counted around Reset and Step. A step allocates nothing of
+// its own, also when it rebuilds the physics patch (every
+// wall.patch_recentre_mm of travel): all it allocates is what Mesa's llvmpipe
+// allocates to upload the wall and draw it (its scene bins), measured here
+// on a second renderer uploading and drawing the same view. (Bullet's
+// per-substep scratch arrays come from the physics module's recycling pool;
+// tests/physics/alloc_test.cc counts the physics alone.) After a first
+// episode, Reset reuses the physics world and allocates only its first
+// view's draw.
 #include <gtest/gtest.h>
 
 #include "../common/malloc_counter.h"
@@ -22,26 +23,39 @@
 namespace colonsim::env {
 namespace {
 
-TEST(EnvAllocTest, StepsBetweenPatchRebuildsDoNotAllocate) {
+constexpr int kSteps = 150;
+
+TEST(EnvAllocTest, StepsDoNotAllocateOfTheirOwn) {
   auto model = std::make_shared<const geometry::ColonModel>(
       geometry::GenerateColon(geometry::NamedColonParams(0), "C0"));
-  ColonEnv env(model, EnvConfig{});
+  const EnvConfig config;
+  ColonEnv env(model, config);
+  // inserted by hand (whether or not the lumen is seen), far enough to cross
+  // patch rebuilds
+  auto drive = [](int k) { return Action{0.2 * (k % 3 - 1), 0, 0, Action::Insertion::kPush}; };
+  // warm-up episode: the renderer's and detector's buffers, Bullet's scratch
+  // blocks of each patch size met
   env.Reset(1);
-  // warm-up: first frames create the renderer's and detector's buffers
-  for (int k = 0; k < 5; ++k) env.Step(Action{0, 1, 0});
-  render::Renderer driver(model->mesh, model->vertex_arc_mm, 128, 128, EnvConfig{}.camera);
+  for (int k = 0; k < kSteps; ++k) env.Step(drive(k));
+  env.Reset(1);
+  render::Renderer driver(model->mesh, model->vertex_arc_mm, 128, 128, config.camera);
   driver.Render(env.info().tip, env.info().arc_mm);
-  // 30 steps at 10 mm/s are 10 mm: inside one patch (rebuilt every 20 mm)
+  const double start_arc = env.info().arc_mm;
   long steps = 0, draws = 0;
-  for (int k = 0; k < 30; ++k) {
-    long before = testing::MallocCount();
-    env.Step(Action{k % 3 - 1.0, 0, 1});
-    steps += testing::MallocCount() - before;
-    before = testing::MallocCount();
+  for (int k = 0; k < kSteps; ++k) {
+    long before = testing::AllocCount();
+    env.Step(drive(k));
+    steps += testing::AllocCount() - before;
+    // the step's upload of the wall and its draw, done alone
+    before = testing::AllocCount();
+    driver.UpdateVertices(model->mesh.vertices_mm);
     driver.Render(env.info().tip, env.info().arc_mm);
-    draws += testing::MallocCount() - before;
+    draws += testing::AllocCount() - before;
   }
-  std::printf("mallocs in 30 steps: %ld, in 30 draws alone: %ld\n", steps, draws);
+  const double travel = env.info().arc_mm - start_arc;
+  std::printf("allocations in %d steps (%.0f mm): %ld, in their uploads and draws alone: %ld\n",
+              kSteps, travel, steps, draws);
+  ASSERT_GT(travel, 2 * config.physics.wall.patch_recentre_mm) << "no patch rebuild crossed";
   EXPECT_LE(steps, draws);
 }
 

@@ -1,9 +1,10 @@
 // The physics world's heap use: malloc, calloc and realloc are interposed
 // for this binary (no renderer here, so every call counted is the world's or
-// Bullet's, which allocates through calloc). After one warm-up episode the
-// world reuses its Bullet world, soft body and buffers: a Reset allocates
-// nothing, and a step that rebuilds the soft patch no more than one that does
-// not.
+// Bullet's). After one warm-up episode the world reuses its Bullet world,
+// soft body and buffers, and Bullet's own per-substep scratch arrays
+// (btSoftBody::applyClusters) come back from the recycling pool
+// (src/physics/bullet_pool.h): neither a Reset nor a step, with or without a
+// patch rebuild, allocates.
 #include <gtest/gtest.h>
 
 #include "../common/malloc_counter.h"
@@ -77,7 +78,7 @@ TEST(PhysicsAllocTest, ResetAfterAWarmUpEpisodeDoesNotAllocate) {
   EXPECT_EQ(worst, 0);
 }
 
-TEST(PhysicsAllocTest, PatchRebuildsDoNotAllocate) {
+TEST(PhysicsAllocTest, StepsAfterAWarmUpEpisodeDoNotAllocate) {
   const geometry::ColonModel model = C0();
   World w(model, WorldConfig{});
   const geometry::Pose start = testing::PoseAtArc(model, 60);
@@ -90,7 +91,10 @@ TEST(PhysicsAllocTest, PatchRebuildsDoNotAllocate) {
               Max(c.rebuild));
   ASSERT_GE(c.rebuild.size(), 5u) << "the drive must cross several rebuilds";
   ASSERT_FALSE(c.plain.empty());
-  EXPECT_LE(Max(c.rebuild), Min(c.plain));
+  // without the pool Bullet allocates 16 blocks in every step (2 per
+  // applyClusters call, 2 calls per substep, 4 substeps)
+  EXPECT_EQ(Max(c.plain), 0);
+  EXPECT_EQ(Max(c.rebuild), 0);
 }
 
 }  // namespace
