@@ -13,6 +13,12 @@ namespace {
 
 using Eigen::Vector3d;
 
+// bounds on what one contact does to a wall node (ours): tissue pushed by a
+// capsule moving ~10 mm/s never moves at 1 m/s, and a corner never needs to
+// move much more than the contact point it carries
+constexpr double kMaxCornerShare = 3.0;
+constexpr double kMaxWallSpeedMmS = 1000.0;
+
 // closest point of triangle abc to p (Ericson, Real-Time Collision Detection
 // 5.1.5), as barycentric weights
 Vector3d ClosestOnTriangle(const Vector3d& p, const Vector3d& a, const Vector3d& b,
@@ -235,9 +241,13 @@ void World::Impl::ResolveContacts(bool transfer) {
       double w_wall = 0;
       for (int k = 0; k < 3; ++k) w_wall += bary[k] * bary[k] * im[k];
       if (w_wall <= 0) continue;
-      // positions: the wall point moves by `push` (the capsule is driven)
+      // positions: the wall point moves by `push` (the capsule is driven);
+      // a light corner with a small weight next to heavy or pinned ones
+      // would have to move push / weight, flinging it across the lumen, so
+      // no corner moves more than kMaxCornerShare x push (later passes and
+      // the neighbouring triangles finish the job)
       for (int k = 0; k < 3; ++k)
-        n[k]->m_x += ToBt((bary[k] * im[k] / w_wall * push) * normal);
+        n[k]->m_x += ToBt((std::min(bary[k] * im[k] / w_wall, kMaxCornerShare) * push) * normal);
       // velocities: an inelastic normal impulse between wall point and capsule
       Vector3d v_point = Vector3d::Zero();
       for (int k = 0; k < 3; ++k) v_point += bary[k] * ToEigen(n[k]->m_v);
@@ -257,7 +267,12 @@ void World::Impl::ResolveContacts(bool transfer) {
         const double jt_stop = slip_speed / (w_wall + im_c + arm_t.dot(inv_inertia * arm_t));
         impulse -= std::min(jt_stop, cfg.wall.friction * j) * tangent;
       }
-      for (int k = 0; k < 3; ++k) n[k]->m_v += ToBt((bary[k] * im[k]) * impulse);
+      for (int k = 0; k < 3; ++k) {
+        n[k]->m_v += ToBt((bary[k] * im[k]) * impulse);
+        // the same light corner would take the impulse as a huge speed
+        const btScalar speed = n[k]->m_v.length();
+        if (speed > kMaxWallSpeedMmS) n[k]->m_v *= static_cast<btScalar>(kMaxWallSpeedMmS / speed);
+      }
       v_c -= im_c * impulse;
       w_c -= inv_inertia * arm.cross(impulse);
     }

@@ -1,8 +1,13 @@
 #include "colonsim/env/colon_env.h"
 
 #include <gtest/gtest.h>
+#include <cstdio>
+#include <fstream>
 
+#include "colonsim/common/config.h"
+#include "colonsim/env/env_config.h"
 #include "colonsim/geometry/generator.h"
+#include "colonsim/geometry/io.h"
 #include "colonsim/render/view.h"
 
 namespace colonsim::env {
@@ -153,6 +158,43 @@ TEST(ColonEnvTest, HorizonEndsTheEpisode) {
   for (int k = 0; k < 5; ++k) r = env.Step(Action{});
   EXPECT_TRUE(r.done);
   EXPECT_EQ(r.end, EndReason::kHorizon);
+}
+
+}  // namespace
+}  // namespace colonsim::env
+
+namespace colonsim::env {
+namespace {
+
+// a recorded DVC episode through C1's hepatic flexure, replayed action by
+// action: before the contact bounds a light wall corner of a pierced
+// triangle was flung 60 mm across the lumen (a failure, far from the tip)
+TEST(ColonEnvTest, ReplayThroughC1FlexureKeepsTheWallOnTheCapsule) {
+  std::ifstream in(std::string(COLONSIM_ROOT) + "/tests/env/data/c1_flexure_actions.csv");
+  ASSERT_TRUE(in) << "tests/env/data/c1_flexure_actions.csv";
+  std::vector<Action> actions;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    Action a;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf", &a.pitch, &a.yaw, &a.roll), 3) << line;
+    actions.push_back(a);
+  }
+  ASSERT_GT(actions.size(), 2000u);
+  const auto model = std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon("C1"));
+  ColonEnv env(model, EnvConfigFromYaml(Config::LoadFile(std::string(COLONSIM_ROOT) + "/configs/env.yaml")));
+  env.Reset(1444542420791709261ull);
+  double worst_far_mm = 0;
+  for (const Action& a : actions) {
+    const StepResult r = env.Step(a);
+    const auto& wall = env.info().wall;
+    // a displaced node is where the capsule pushes it, not across the lumen
+    if (wall.max_displacement_mm > 10)
+      worst_far_mm = std::max(worst_far_mm, (wall.max_at_mm - env.info().tip.position_mm).norm());
+    ASSERT_NE(r.end, EndReason::kFailure) << "step " << env.info().step;
+    if (r.done) break;
+  }
+  EXPECT_LT(worst_far_mm, 50);
+  EXPECT_GT(env.info().progress, 0.69);  // where the flexure flung it
 }
 
 }  // namespace
