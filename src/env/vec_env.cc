@@ -17,8 +17,8 @@ uint64_t EpisodeSeed(uint64_t run_seed, int env, int64_t episode) {
 
 VecEnv::VecEnv(std::vector<std::shared_ptr<const geometry::ColonModel>> models, const EnvConfig& config,
                int num_envs, int num_threads, uint64_t run_seed)
-    : run_seed_(run_seed) {
-  if (num_envs < 1 || num_threads < 1 || models.empty())
+    : models_(std::move(models)), config_(config), run_seed_(run_seed) {
+  if (num_envs < 1 || num_threads < 1 || models_.empty())
     throw Error("vectorised env: need at least one env, one thread and one colon");
   num_threads = std::min(num_threads, num_envs);
   envs_.resize(num_envs);
@@ -34,7 +34,7 @@ VecEnv::VecEnv(std::vector<std::shared_ptr<const geometry::ColonModel>> models, 
   for (int w = 0; w < num_threads; ++w) workers_.emplace_back([this, w] { WorkerLoop(w); });
   // each env is built on its own worker: its GL context lives on that thread
   const std::function<void(int)> build = [&](int i) {
-    envs_[i] = std::make_unique<ColonEnv>(models[i % models.size()], config);
+    envs_[i] = std::make_unique<ColonEnv>(models_[(i + run_seed_) % models_.size()], config_);
   };
   RunOnWorkers(build);
 }
@@ -99,10 +99,19 @@ void VecEnv::CopyObservation(int i) {
               frame_bytes_);
 }
 
+void VecEnv::StartEpisode(int i, int64_t k) {
+  const auto& model = models_[(i + k * num_envs() + run_seed_) % models_.size()];
+  if (&envs_[i]->model() != model.get()) {
+    envs_[i].reset();  // one GL context per thread at a time
+    envs_[i] = std::make_unique<ColonEnv>(model, config_);
+  }
+  episode_[i] = k;
+  envs_[i]->Reset(EpisodeSeed(run_seed_, i, k));
+}
+
 void VecEnv::Reset() {
   const std::function<void(int)> reset = [&](int i) {
-    episode_[i] = 0;
-    envs_[i]->Reset(EpisodeSeed(run_seed_, i, 0));
+    StartEpisode(i, 0);
     CopyObservation(i);
   };
   RunOnWorkers(reset);
@@ -119,7 +128,7 @@ void VecEnv::Step(const std::vector<Action>& actions) {
     ends_[i] = r.end;
     if (r.done) {
       last_info_[i] = envs_[i]->info();
-      envs_[i]->Reset(EpisodeSeed(run_seed_, i, ++episode_[i]));
+      StartEpisode(i, episode_[i] + 1);
     }
     CopyObservation(i);
   };

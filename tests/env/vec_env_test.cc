@@ -32,5 +32,40 @@ TEST(VecEnvTest, ThreadsDoNotChangeTheEpisodes) {
   EXPECT_NE(one.info(0).tip.position_mm, one.info(1).tip.position_mm);
 }
 
+TEST(VecEnvTest, MoreColonsThanEnvsTakeTurns) {
+  // a generated distribution: 3 colons, 2 envs; every colon must be run, in
+  // the documented order, and an env rebuilt for another colon must still
+  // give the episode its seed gives
+  std::vector<std::shared_ptr<const geometry::ColonModel>> models;
+  for (int k = 0; k < 3; ++k) {
+    geometry::GeneratorParams p;
+    p.seed = 100 + k;
+    p.complexity = 0.2 * k;
+    models.push_back(std::make_shared<const geometry::ColonModel>(geometry::GenerateColon(p, "g" + std::to_string(k))));
+  }
+  EnvConfig c;
+  c.horizon_steps = 3;
+  const uint64_t seed = 5;
+  VecEnv envs(models, c, 2, 2, seed);
+  envs.Reset();
+  std::vector<std::string> seen[2];
+  for (int i = 0; i < 2; ++i) seen[i].push_back(envs.model(i).name);
+  const std::vector<Action> still(2);
+  for (int k = 0; k < 9; ++k) {
+    envs.Step(still);
+    for (int i = 0; i < 2; ++i)
+      if (envs.dones()[i]) seen[i].push_back(envs.model(i).name);
+  }
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_EQ(seen[i].size(), 4u);
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(seen[i][k], models[(i + 2 * k + seed) % 3]->name) << i << " " << k;
+  }
+  // env 1's episode 3 as a fresh env of that colon plays it
+  ColonEnv fresh(models[(1 + 2 * 3 + seed) % 3], c);
+  fresh.Reset(EpisodeSeed(seed, 1, 3));
+  EXPECT_EQ(fresh.observation().rgb,
+            std::vector<uint8_t>(envs.observations().begin() + envs.frame_bytes(), envs.observations().end()));
+}
+
 }  // namespace
 }  // namespace colonsim::env

@@ -23,7 +23,9 @@ uint64_t EpisodeSeed(uint64_t run_seed, int env, int64_t episode);
 
 class VecEnv {
  public:
-  // env i runs models[i % models.size()]
+  // episode k of env i runs models[(i + k * num_envs + run_seed) % M]: with
+  // more colons than envs (a generated distribution) every colon takes its
+  // turn; an env is rebuilt, on its own thread, when its colon changes
   VecEnv(std::vector<std::shared_ptr<const geometry::ColonModel>> models, const EnvConfig& config,
          int num_envs, int num_threads, uint64_t run_seed);
   ~VecEnv();
@@ -48,6 +50,7 @@ class VecEnv {
   // the current info of env i, and its info at the end of its last episode
   const EnvInfo& info(int i) const { return envs_[i]->info(); }
   const EnvInfo& last_info(int i) const { return last_info_[i]; }
+  const geometry::ColonModel& model(int i) const { return envs_[i]->model(); }
   int64_t episodes_started(int i) const { return episode_[i]; }
 
  private:
@@ -55,7 +58,11 @@ class VecEnv {
   void RunOnWorkers(const std::function<void(int)>& f);
   void WorkerLoop(int worker);
   void CopyObservation(int i);
+  // env i ready for its episode k (rebuilt if that episode's colon differs), reset
+  void StartEpisode(int i, int64_t k);
 
+  std::vector<std::shared_ptr<const geometry::ColonModel>> models_;
+  EnvConfig config_;
   std::vector<std::unique_ptr<ColonEnv>> envs_;
   std::vector<int> owner_;  // worker of each env
   std::vector<uint8_t> observations_;
