@@ -13,11 +13,12 @@ namespace {
 
 using Eigen::Vector3d;
 
-// bounds on what one contact does to a wall node (ours): tissue pushed by a
-// capsule moving ~10 mm/s never moves at 1 m/s, and a corner never needs to
-// move much more than the contact point it carries
+// a corner of a pushed triangle moves at most this many times the push
+// (ours): with equal masses no corner needs more than ~1.1x; a light corner
+// beside heavy ones took push / weight and was flung 60 mm across the lumen
+// (C1's hepatic flexure). A speed cap on wall nodes (1 m/s) was tried too:
+// it changed ordinary episodes (DVC_C0 on C0 10/10 -> 7/10) and is not used.
 constexpr double kMaxCornerShare = 3.0;
-constexpr double kMaxWallSpeedMmS = 1000.0;
 
 // closest point of triangle abc to p (Ericson, Real-Time Collision Detection
 // 5.1.5), as barycentric weights
@@ -267,12 +268,7 @@ void World::Impl::ResolveContacts(bool transfer) {
         const double jt_stop = slip_speed / (w_wall + im_c + arm_t.dot(inv_inertia * arm_t));
         impulse -= std::min(jt_stop, cfg.wall.friction * j) * tangent;
       }
-      for (int k = 0; k < 3; ++k) {
-        n[k]->m_v += ToBt((bary[k] * im[k]) * impulse);
-        // the same light corner would take the impulse as a huge speed
-        const btScalar speed = n[k]->m_v.length();
-        if (speed > kMaxWallSpeedMmS) n[k]->m_v *= static_cast<btScalar>(kMaxWallSpeedMmS / speed);
-      }
+      for (int k = 0; k < 3; ++k) n[k]->m_v += ToBt((bary[k] * im[k]) * impulse);
       v_c -= im_c * impulse;
       w_c -= inv_inertia * arm.cross(impulse);
     }
