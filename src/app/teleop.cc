@@ -151,7 +151,10 @@ cv::Mat Screen(env::ColonEnv& env, int view_size, const control::Supervisor& sup
   const int thick = std::max(1, w / 400);
   char status[160];
   const env::EnvInfo& info = env.info();
-  std::snprintf(status, sizeof status, "%s  t %.1f s  progress %.0f%%  wall %.0f mm  %s", controller.c_str(),
+  // "policy:assets/policies/dvc_c0.ckpt" -> "dvc_c0": the status line fits
+  const std::string who =
+      controller.rfind("policy:", 0) == 0 ? fs::path(controller.substr(7)).stem().string() : controller;
+  std::snprintf(status, sizeof status, "%s  t %.1f s  progress %.0f%%  wall %.0f mm  %s", who.c_str(),
                 info.time_s, 100 * info.progress, info.wall.max_displacement_mm,
                 user.inserting() ? "inserting" : "");
   cv::putText(bgr, status, cv::Point(w / 40, w / 24), cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(255, 255, 255),
