@@ -126,8 +126,31 @@ void PlotLines(const std::string& png_path, const std::vector<Series>& series, c
       if (!std::isfinite(s.y[i]) || !std::isfinite(s.y[i + 1])) continue;
       cv::line(img, px(s.x[i], s.y[i]), px(s.x[i + 1], s.y[i + 1]), c, 2, cv::LINE_AA);
     }
-    Text(img, s.name, cv::Point(l + 10, t + 20 + 20 * static_cast<int>(k)), 0.5, c);
   }
+  // the legend on a white box, where the curves cross least (corners, sides)
+  int legend_w = 0;
+  for (const auto& s : series)
+    legend_w = std::max(legend_w, cv::getTextSize(s.name, cv::FONT_HERSHEY_SIMPLEX, 0.5, 1, nullptr).width);
+  const cv::Size box(legend_w + 20, 20 * static_cast<int>(series.size()) + 10);
+  const int left = l + 5, right = w - r - 5 - box.width;
+  const int top = t + 5, middle = (t + h - b - box.height) / 2, bottom = h - b - 5 - box.height;
+  const cv::Rect corners[6] = {{left, top, box.width, box.height},    {right, top, box.width, box.height},
+                               {right, middle, box.width, box.height}, {left, middle, box.width, box.height},
+                               {left, bottom, box.width, box.height},  {right, bottom, box.width, box.height}};
+  cv::Rect legend = corners[0];
+  int fewest = -1;
+  for (const cv::Rect& c : corners) {
+    int crossing = 0;
+    for (const auto& s : series)
+      for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
+        crossing += std::isfinite(s.y[i]) && c.contains(px(s.x[i], s.y[i]));
+    if (fewest < 0 || crossing < fewest) fewest = crossing, legend = c;
+  }
+  cv::rectangle(img, legend, cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(img, legend, cv::Scalar(200, 200, 200), 1);
+  for (size_t k = 0; k < series.size(); ++k)
+    Text(img, series[k].name, cv::Point(legend.x + 10, legend.y + 20 + 20 * static_cast<int>(k)), 0.5,
+         kColours[k % std::size(kColours)]);
   Text(img, title, cv::Point(l, 30), 0.6);
   Text(img, x_label, cv::Point(w / 2 - 40, h - 15));
   Text(img, y_label, cv::Point(5, t - 10));
