@@ -28,6 +28,8 @@ reward:
 rule_based:
   beta_per_px: 0.0625           # eq. (1) gain, action units per px of error at 128 px (ours)
   continuous: false             # rotate by beta*error, or round it onto {-1,0,+1} (ours)
+policy:                         # controller policy:PATH (eval, supervise, teleop)
+  deterministic: false          # -, act by each branch's most likely action instead of sampling it (ours; ML-Agents samples at inference by default)
 supervision:                    # colonsim supervise / teleop: the paper's protocol (simulated user: supervise)
   search_steps: 50              # steps without a lumen before DVC asks for the user (paper: 50)
   search_steps_rule_based: 0    # the rule-based controller asks at once (paper)

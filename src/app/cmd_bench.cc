@@ -6,6 +6,7 @@
 #include <random>
 
 #include "colonsim/app/commands.h"
+#include "colonsim/app/evaluation.h"
 #include "colonsim/control/controller.h"
 #include "colonsim/env/vec_env.h"
 #include "colonsim/geometry/io.h"
@@ -41,6 +42,7 @@ void AddBenchCommand(CLI::App& app) {
     const auto model = geometry::LoadNamedColon(a->colon);
     const Config root = LoadOrDefault(a->config);
     const auto env_config = env::EnvConfigFromYaml(root);
+    ReadWholeConfig(root);
     root.CheckAllUsed();
     physics::World world(model, env_config.physics);
     render::Renderer r128(model.mesh, model.vertex_arc_mm, 128, 128, env_config.camera);
@@ -107,6 +109,7 @@ void AddBenchCommand(CLI::App& app) {
     const auto model = std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon(a->colon));
     const Config root = LoadOrDefault(a->config);
     const auto env_config = env::EnvConfigFromYaml(root);
+    ReadWholeConfig(root);
     root.CheckAllUsed();
     const int envs = a->envs > 0 ? a->envs : 2 * a->threads;
     env::VecEnv vec({model}, env_config, envs, a->threads, 1);

@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "colonsim/app/commands.h"
+#include "colonsim/app/evaluation.h"
 #include "colonsim/app/video.h"
 #include "colonsim/common/error.h"
 #include "colonsim/geometry/io.h"
@@ -41,6 +42,7 @@ void AddRenderCommand(CLI::App& app) {
     const Config root = a->config.empty() ? Config() : Config::LoadFile(a->config);
     const auto camera = render::CameraConfigFromYaml(root.Section("camera"));
     const auto lumen_config = vision::LumenConfigFromYaml(root.Section("lumen"));
+    ReadWholeConfig(root);
     root.CheckAllUsed();
     render::Renderer renderer(model.mesh, model.vertex_arc_mm, a->size, a->size, camera);
     double arc = a->at * model.centerline.length_mm();

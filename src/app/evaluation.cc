@@ -22,11 +22,12 @@ namespace colonsim::app {
 namespace fs = std::filesystem;
 
 std::unique_ptr<control::Controller> MakeController(const std::string& spec, const Config& root) {
-  const Config rb = root.Section("rule_based");
-  const auto rb_config = control::RuleBasedConfigFromYaml(rb);
+  // both sections are read whatever the spec, so a config is checked the same way for every controller
+  const auto rb_config = control::RuleBasedConfigFromYaml(root.Section("rule_based"));
+  const bool deterministic = root.Section("policy").GetBool("deterministic", false);
   if (spec == "rule-based") return std::make_unique<control::RuleBasedController>(rb_config);
   if (spec == "random") return std::make_unique<control::RandomController>();
-  if (spec.rfind("policy:", 0) == 0) return control::LoadPolicyController(spec.substr(7), root.Section("policy").GetBool("deterministic", false));
+  if (spec.rfind("policy:", 0) == 0) return control::LoadPolicyController(spec.substr(7), deterministic);
   throw Error("controller '" + spec + "': unknown (use rule-based, random or policy:PATH)");
 }
 
@@ -36,6 +37,12 @@ Config LoadRootConfig(const std::string& path) {
     return fs::exists(fallback) ? Config::LoadFile(fallback) : Config();
   }
   return Config::LoadFile(path);
+}
+
+void ReadWholeConfig(const Config& root) {
+  env::EnvConfigFromYaml(root);
+  MakeController("rule-based", root);  // the rule_based and policy sections
+  control::SupervisionConfigFromYaml(root.Section("supervision"));
 }
 
 std::vector<std::string> SplitComma(const std::string& s) {

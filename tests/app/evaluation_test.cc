@@ -81,6 +81,17 @@ TEST_F(EvaluationTest, SupervisedRunCountsInterventionsAndManualTime) {
     EXPECT_NE(metrics::FindMetric(summary.summary, key), nullptr) << key;
 }
 
+TEST(ConfigTest, EveryCommandTakesTheShippedConfig) {
+  // bench and render read only some sections; the rest must not be refused
+  const Config shipped = Config::LoadFile(std::string(COLONSIM_ROOT) + "/configs/env.yaml");
+  ReadWholeConfig(shipped);
+  EXPECT_NO_THROW(shipped.CheckAllUsed());
+  // while a misspelt key anywhere still is
+  const Config typo = Config::LoadString("supervision:\n  reaction_delay: 0.3\n", "typo.yaml");
+  ReadWholeConfig(typo);
+  EXPECT_THROW(typo.CheckAllUsed(), colonsim::Error);
+}
+
 TEST_F(EvaluationTest, BadInputIsRefusedBeforeAnyEpisode) {
   EvalRequest r = Request("bad");
   r.episodes = 0;

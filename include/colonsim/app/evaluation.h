@@ -43,6 +43,10 @@ struct EvalResult {
 // the YAML config at `path`, or configs/env.yaml when it is empty
 Config LoadRootConfig(const std::string& path);
 
+// reads (and so checks) every section of configs/env.yaml, also those the
+// calling command does not use, so every command takes the same file
+void ReadWholeConfig(const Config& root);
+
 // "C0,C1,,C2" -> {"C0", "C1", "C2"}
 std::vector<std::string> SplitComma(const std::string& s);
 
