@@ -103,6 +103,7 @@ void NetT<T>::BackwardEncoder(Workspace& ws) {
   Eigen::Map<Eigen::Matrix<T, 1, Eigen::Dynamic>>(G(kFcB), s.hidden) +=
       CMapR<T>(ws.da3.data(), N, s.hidden).colwise().sum();
   const int nt = pool_->size();
+  const int num_groups = std::min(N, Workspace::kGradGroups);
   const int k_chunk = nt == 1 ? s.flat : (s.flat / 4 + 15) / 16 * 16;  // dense rows per task
   ws.ResetTasks();
   pool_->Run([&](int t) {
@@ -112,62 +113,60 @@ void NetT<T>::BackwardEncoder(Workspace& ws) {
       ws.tasks[0].Finish();
     }
     auto& th = ws.th[t];
-    T *dw1 = G(kC1W), *db1 = G(kC1B), *dw2 = G(kC2W), *db2 = G(kC2B);
-    if (t > 0) {  // thread 0 adds straight into grads, the others into their own
-      dw1 = th.dw1.data(), db1 = th.db1.data(), dw2 = th.dw2.data(), db2 = th.db2.data();
+    ws.tasks[0].WaitAll((s.flat + k_chunk - 1) / k_chunk);  // da2 complete
+    for (int gi; (gi = int(ws.tasks[1].Claim())) < num_groups;) {
+      auto& grp = ws.groups[gi];
+      T *dw1 = grp.dw1.data(), *db1 = grp.db1.data(), *dw2 = grp.dw2.data(), *db2 = grp.db2.data();
       std::fill_n(dw1, s.k1 * kConv1Out, T(0)), std::fill_n(db1, kConv1Out, T(0));
       std::fill_n(dw2, s.k2 * kConv2Out, T(0)), std::fill_n(db2, kConv2Out, T(0));
-      th.joined = true;
-    }
-    ws.tasks[0].WaitAll((s.flat + k_chunk - 1) / k_chunk);  // da2 complete
-    for (int n; (n = int(ws.tasks[1].Claim())) < N;) {
-      if (!ws.mask[n]) continue;  // padding: no gradient reaches the encoder
-      T* dz2 = &ws.da2[size_t(n) * s.flat];
-      ActBackward<T>(act, s.flat, &ws.a2[size_t(n) * s.flat],
-                     sw ? &ws.z2[size_t(n) * s.flat] : nullptr, dz2);
-      T* da1 = th.da1.data();
-      std::fill_n(da1, A1, T(0));
-      const bool direct = DirectConv<T>();
-      if constexpr (std::is_same_v<T, float>) {
-        if (direct) Conv2BackwardWeightsDirect(&ws.a1[n * A1], s.p1, s.p2, dz2, dw2, db2);
-      }
-      for (int y0 = 0; y0 < s.p2; y0 += r2) {
-        const int y1 = std::min(s.p2, y0 + r2), rows = (y1 - y0) * s.p2;
-        const T* dz = dz2 + size_t(y0) * s.p2 * kConv2Out;
-        if (direct) {  // only the input gradient is left: dcol = dz w^T
-          MapR<T>(th.dcol.data(), rows, s.k2).noalias() =
-              CMapR<T>(dz, rows, kConv2Out) * CMapR<T>(P(kC2W), s.k2, kConv2Out).transpose();
-        } else {
-          Im2Col<T, T>(g2, &ws.a1[n * A1], T(1), y0, y1, th.col.data());
-          ConvBackward<T>(rows, s.k2, kConv2Out, th.col.data(), P(kC2W), dz, dw2, db2,
-                          th.dcol.data());
+      for (int n = gi * N / num_groups; n < (gi + 1) * N / num_groups; ++n) {
+        if (!ws.mask[n]) continue;  // padding: no gradient reaches the encoder
+        T* dz2 = &ws.da2[size_t(n) * s.flat];
+        ActBackward<T>(act, s.flat, &ws.a2[size_t(n) * s.flat],
+                       sw ? &ws.z2[size_t(n) * s.flat] : nullptr, dz2);
+        T* da1 = th.da1.data();
+        std::fill_n(da1, A1, T(0));
+        const bool direct = DirectConv<T>();
+        if constexpr (std::is_same_v<T, float>) {
+          if (direct) Conv2BackwardWeightsDirect(&ws.a1[n * A1], s.p1, s.p2, dz2, dw2, db2);
         }
-        Col2ImAdd<T>(g2, th.dcol.data(), y0, y1, da1);
-      }
-      ActBackward<T>(act, A1, &ws.a1[n * A1], sw ? &ws.z1[n * A1] : nullptr, da1);
-      if constexpr (std::is_same_v<T, float>) {
-        if (DirectConv<T>()) {  // conv1: weights only, the image needs no gradient
-          PixelsToFloat(ws.obs + n * A0, s.s0, 0, s.s0, th.img.data());
-          Conv1BackwardWeightsDirect(th.img.data(), s.s0, s.p1, da1, 0, s.p1, dw1, db1);
-          continue;
+        for (int y0 = 0; y0 < s.p2; y0 += r2) {
+          const int y1 = std::min(s.p2, y0 + r2), rows = (y1 - y0) * s.p2;
+          const T* dz = dz2 + size_t(y0) * s.p2 * kConv2Out;
+          if (direct) {  // only the input gradient is left: dcol = dz w^T
+            MapR<T>(th.dcol.data(), rows, s.k2).noalias() =
+                CMapR<T>(dz, rows, kConv2Out) * CMapR<T>(P(kC2W), s.k2, kConv2Out).transpose();
+          } else {
+            Im2Col<T, T>(g2, &ws.a1[n * A1], T(1), y0, y1, th.col.data());
+            ConvBackward<T>(rows, s.k2, kConv2Out, th.col.data(), P(kC2W), dz, dw2, db2,
+                            th.dcol.data());
+          }
+          Col2ImAdd<T>(g2, th.dcol.data(), y0, y1, da1);
         }
-      }
-      for (int y0 = 0; y0 < s.p1; y0 += r1) {  // conv1: weights only, the image needs none
-        const int y1 = std::min(s.p1, y0 + r1);
-        Im2Col<uint8_t, T>(g1, ws.obs + n * A0, T(1) / T(255), y0, y1, th.col.data());
-        ConvBackward<T>((y1 - y0) * s.p1, s.k1, kConv1Out, th.col.data(), P(kC1W),
-                        da1 + size_t(y0) * s.p1 * kConv1Out, dw1, db1, nullptr);
+        ActBackward<T>(act, A1, &ws.a1[n * A1], sw ? &ws.z1[n * A1] : nullptr, da1);
+        if constexpr (std::is_same_v<T, float>) {
+          if (DirectConv<T>()) {  // conv1: weights only, the image needs no gradient
+            PixelsToFloat(ws.obs + n * A0, s.s0, 0, s.s0, th.img.data());
+            Conv1BackwardWeightsDirect(th.img.data(), s.s0, s.p1, da1, 0, s.p1, dw1, db1);
+            continue;
+          }
+        }
+        for (int y0 = 0; y0 < s.p1; y0 += r1) {  // conv1: weights only, the image needs none
+          const int y1 = std::min(s.p1, y0 + r1);
+          Im2Col<uint8_t, T>(g1, ws.obs + n * A0, T(1) / T(255), y0, y1, th.col.data());
+          ConvBackward<T>((y1 - y0) * s.p1, s.k1, kConv1Out, th.col.data(), P(kC1W),
+                          da1 + size_t(y0) * s.p1 * kConv1Out, dw1, db1, nullptr);
+        }
       }
     }
   });
-  for (int t = 1; t < nt; ++t) {
-    if (!ws.th[t].joined) continue;  // woke too late for this step: nothing to add
-    ws.th[t].joined = false;
-    auto add = [](T* dst, const std::vector<T>& src, size_t n) {
+  for (int gi = 0; gi < num_groups; ++gi) {  // in group order, whoever ran them
+    auto add = [](T* dst, const Buffer<T>& src, size_t n) {
       for (size_t i = 0; i < n; ++i) dst[i] += src[i];
     };
-    add(G(kC1W), ws.th[t].dw1, size_t(s.k1) * kConv1Out), add(G(kC1B), ws.th[t].db1, kConv1Out);
-    add(G(kC2W), ws.th[t].dw2, size_t(s.k2) * kConv2Out), add(G(kC2B), ws.th[t].db2, kConv2Out);
+    const auto& grp = ws.groups[gi];
+    add(G(kC1W), grp.dw1, size_t(s.k1) * kConv1Out), add(G(kC1B), grp.db1, kConv1Out);
+    add(G(kC2W), grp.dw2, size_t(s.k2) * kConv2Out), add(G(kC2B), grp.db2, kConv2Out);
   }
 }
 

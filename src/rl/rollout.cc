@@ -160,7 +160,7 @@ void RolloutCollector::Collect(RolloutBuffer* buf) {
     }
   }
   // the value of what comes next, without advancing the memory
-  const std::vector<float> h = h_state_, c = c_state_;
+  const nn::Buffer<float> h = h_state_, c = c_state_;
   const std::vector<int32_t> prev = prev_;
   Infer(envs_->observations().data());
   for (int e = 0; e < e_; ++e) buf->bootstrap[e] = start_[e] ? 0.f : value_[e];

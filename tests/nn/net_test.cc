@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <random>
+#include <thread>
 
 #include "colonsim/common/config.h"
 #include "colonsim/common/error.h"
@@ -192,6 +194,37 @@ TEST(NnNetTest, TwoThreadsMatchOne) {
   a.Infer(one, la.data(), va.data(), h.data(), cc.data());
   b.Infer(one, lb.data(), vb.data(), h2.data(), c2.data());
   for (int j = 0; j < A; ++j) EXPECT_NEAR(la[j], lb[j], 1e-6);
+}
+
+// whichever thread runs which samples, the gradient is the same to the bit:
+// a resumed training run must give the uninterrupted run's curve. A busy
+// thread beside the pool shuffles which worker gets which samples.
+TEST(NnNetTest, TwoThreadGradientsAreTheSameEveryRun) {
+  NetConfig c;
+  c.input_size = 84;
+  Net net(c, 2);
+  BatchData d = RandomBatch(net.shape(), c, 2, 8, 11);
+  const int N = 16, A = net.shape().act_dim;
+  std::vector<float> l(N * A), v(N), dl(N * A), dv(N);
+  auto grads = [&] {
+    net.TrainForward(d.View(), l.data(), v.data());
+    PpoLoss<float>(c, d, l.data(), v.data(), dl.data(), dv.data());
+    net.ZeroGrads();
+    net.TrainBackward(dl.data(), dv.data());
+    return std::vector<float>(net.grads(), net.grads() + net.buffer_size());
+  };
+  const std::vector<float> first = grads();
+  std::atomic<bool> stop{false};
+  std::thread busy([&] {
+    for (volatile uint64_t k = 0; !stop; k = k + 1) {
+      if (k % 4096 == 0) std::this_thread::yield();
+    }
+  });
+  int differing_runs = 0;
+  for (int run = 0; run < 40; ++run) differing_runs += grads() != first;
+  stop = true;
+  busy.join();
+  EXPECT_EQ(differing_runs, 0);
 }
 
 // N envs stepped one at a time follow the same path as one training sequence

@@ -94,12 +94,11 @@ TEST_F(TrainerTest, TrainsChecksPointsAndResumesToTheSameCurve) {
   ASSERT_EQ(r.size(), a.size());
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].steps, r[i].steps);
-    // same to float rounding: one clean-clone CI run under load differed in
-    // the 6th digit of one policy loss (3e-5 relative; not reproduced since)
-    auto near = [](double x, double y) { return std::abs(x - y) <= 1e-4 * std::max(1.0, std::abs(x)); };
-    EXPECT_TRUE(near(a[i].policy_loss, r[i].policy_loss)) << "row " << i << ": " << a[i].policy_loss << " vs " << r[i].policy_loss;
-    EXPECT_TRUE(near(a[i].value_loss, r[i].value_loss)) << "row " << i << ": " << a[i].value_loss << " vs " << r[i].value_loss;
-    EXPECT_TRUE(near(a[i].entropy, r[i].entropy)) << "row " << i << ": " << a[i].entropy << " vs " << r[i].entropy;
+    // to the bit: the encoder's gradient is summed in a fixed order whatever
+    // the threads do (before, a loaded CI run once differed by 3e-5 in a loss)
+    EXPECT_EQ(a[i].policy_loss, r[i].policy_loss) << "row " << i;
+    EXPECT_EQ(a[i].value_loss, r[i].value_loss) << "row " << i;
+    EXPECT_EQ(a[i].entropy, r[i].entropy) << "row " << i;
     // NaN: no episode ended in that row
     EXPECT_TRUE(a[i].reward_norm == r[i].reward_norm || (std::isnan(a[i].reward_norm) && std::isnan(r[i].reward_norm)))
         << "row " << i;

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "colonsim/nn/buffer.h"
 #include "colonsim/nn/net_config.h"
 
 namespace colonsim::nn {
@@ -116,7 +117,7 @@ class NetT {
   NetConfig config_;
   NetShape shape_;
   std::vector<TensorInfo> layout_;
-  std::vector<T> params_, grads_;
+  Buffer<T> params_, grads_;
   int num_threads_ = 1;
   std::unique_ptr<ThreadPool> pool_;
   std::unique_ptr<Workspace> infer_ws_, train_ws_;

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "colonsim/nn/buffer.h"
 #include "colonsim/nn/kernels.h"
 #include "colonsim/nn/net.h"
 #include "colonsim/nn/thread_pool.h"
@@ -58,20 +59,27 @@ struct NetT<T>::Workspace {
   const uint8_t* obs = nullptr;
   std::vector<uint8_t> mask, start;        // [N]
   std::vector<int32_t> prev;               // [N, branches]
-  std::vector<T> a1, z1;                   // [N, p1*p1*16] conv1 output (z: swish only)
-  std::vector<T> a2, z2;                   // [N, flat] conv2 output
-  std::vector<T> a3, z3;                   // [N, hidden] dense output
-  std::vector<T> gates;                    // [N, 4H] activated gates
-  std::vector<T> hp, cp, hs, cs;           // [N, H] state before / after each step
-  std::vector<T> h0, c0;                   // [B, H]
-  std::vector<T> dl, dv, dhs, da3, da2, dgates;  // backward, shaped as above
-  std::vector<T> dh_next, dc_next, dhp;    // [B, H]
+  Buffer<T> a1, z1;                   // [N, p1*p1*16] conv1 output (z: swish only)
+  Buffer<T> a2, z2;                   // [N, flat] conv2 output
+  Buffer<T> a3, z3;                   // [N, hidden] dense output
+  Buffer<T> gates;                    // [N, 4H] activated gates
+  Buffer<T> hp, cp, hs, cs;           // [N, H] state before / after each step
+  Buffer<T> h0, c0;                   // [B, H]
+  Buffer<T> dl, dv, dhs, da3, da2, dgates;  // backward, shaped as above
+  Buffer<T> dh_next, dc_next, dhp;    // [B, H]
   struct Thread {
-    std::vector<T> col, dcol, da1, dw1, db1, dw2, db2;
-    std::vector<float> img;  // the sample's pixels as floats (direct conv1 kernels)
-    bool joined = false;     // took part in the last backward (its dw are valid)
+    Buffer<T> col, dcol, da1;
+    Buffer<float> img;  // the sample's pixels as floats (direct conv1 kernels)
   };
   std::vector<Thread> th;
+  // conv weight gradients of a fixed group of samples, summed in group order:
+  // the sum is the same whichever thread ran a group, so training is bitwise
+  // reproducible (a resumed run gives the uninterrupted run's curve)
+  struct GradGroup {
+    Buffer<T> dw1, db1, dw2, db2;
+  };
+  static constexpr int kGradGroups = 8;
+  std::vector<GradGroup> groups;
   TaskCounter tasks[4];  // one per parallel phase of a Run
   void ResetTasks() {
     for (auto& c : tasks) c.Reset();
@@ -92,10 +100,11 @@ struct NetT<T>::Workspace {
     internal::Grow(dl, size_t(n) * s.act_dim), internal::Grow(dv, n), internal::Grow(dhs, n * H);
     internal::Grow(da3, size_t(n) * s.hidden), internal::Grow(da2, size_t(n) * s.flat), internal::Grow(dgates, n * 4 * H);
     internal::Grow(dh_next, b * H), internal::Grow(dc_next, b * H), internal::Grow(dhp, b * H);
-    for (auto& t : th) {
-      internal::Grow(t.dcol, col), internal::Grow(t.da1, A1);
-      internal::Grow(t.dw1, size_t(s.k1) * kConv1Out), internal::Grow(t.db1, kConv1Out);
-      internal::Grow(t.dw2, size_t(s.k2) * kConv2Out), internal::Grow(t.db2, kConv2Out);
+    for (auto& t : th) internal::Grow(t.dcol, col), internal::Grow(t.da1, A1);
+    if (groups.size() < size_t(kGradGroups)) groups.resize(kGradGroups);
+    for (auto& g : groups) {
+      internal::Grow(g.dw1, size_t(s.k1) * kConv1Out), internal::Grow(g.db1, kConv1Out);
+      internal::Grow(g.dw2, size_t(s.k2) * kConv2Out), internal::Grow(g.db2, kConv2Out);
     }
   }
 };

@@ -8,6 +8,8 @@
 #include <memory>
 #include <vector>
 
+#include "colonsim/nn/buffer.h"
+
 namespace colonsim::nn {
 
 class ThreadPool;
@@ -44,7 +46,7 @@ class Adam {
 
  private:
   AdamConfig config_;
-  std::vector<float> m_, v_;
+  Buffer<float> m_, v_;
   int64_t step_ = 0;
   std::unique_ptr<ThreadPool> pool_;
 };

@@ -43,7 +43,7 @@ class Learner {
   // minibatch gathers and outputs, sized once
   std::vector<uint8_t> obs_, starts_;
   std::vector<int32_t> actions_, prev_;
-  std::vector<float> h0_, c0_, logp_, values_old_, adv_, ret_, logits_, values_, dlogits_, dvalues_, norm_adv_;
+  nn::Buffer<float> h0_, c0_, logp_, values_old_, adv_, ret_, logits_, values_, dlogits_, dvalues_, norm_adv_;
 };
 
 }  // namespace colonsim::rl

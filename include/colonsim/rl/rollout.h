@@ -24,15 +24,15 @@ struct RolloutBuffer {
   std::vector<uint8_t> obs;          // [E*T, frame]
   std::vector<int32_t> actions;      // [E*T, B] branch indices 0..2
   std::vector<int32_t> prev_actions; // [E*T, B] the previous step's, -1 at an episode start
-  std::vector<float> logp;           // [E*T] log-prob of the actions under the collecting policy
-  std::vector<float> values;         // [E*T]
-  std::vector<float> rewards;        // [E*T]
+  nn::Buffer<float> logp;           // [E*T] log-prob of the actions under the collecting policy
+  nn::Buffer<float> values;         // [E*T]
+  nn::Buffer<float> rewards;        // [E*T]
   std::vector<uint8_t> dones;        // [E*T] the episode ended with this step
   std::vector<uint8_t> starts;       // [E*T] the episode began at this step
-  std::vector<float> advantages;     // [E*T] GAE
-  std::vector<float> returns;        // [E*T] advantages + values
-  std::vector<float> h0, c0;         // [Q, H] LSTM state before each sequence
-  std::vector<float> bootstrap;      // [E] value of the observation after the last step
+  nn::Buffer<float> advantages;     // [E*T] GAE
+  nn::Buffer<float> returns;        // [E*T] advantages + values
+  nn::Buffer<float> h0, c0;         // [Q, H] LSTM state before each sequence
+  nn::Buffer<float> bootstrap;      // [E] value of the observation after the last step
 
   void Allocate(int e, int t, int l, int b, int h, int frame);
   int samples() const { return num_envs * horizon; }
@@ -77,7 +77,7 @@ class RolloutCollector {
   nn::Net* net_;
   std::mt19937_64 rng_;
   int e_, b_, h_;
-  std::vector<float> h_state_, c_state_, logits_, value_;
+  nn::Buffer<float> h_state_, c_state_, logits_, value_;
   std::vector<int32_t> prev_;       // [E, B]
   std::vector<uint8_t> start_;      // [E] the current observation begins an episode
   std::vector<env::Action> actions_;
