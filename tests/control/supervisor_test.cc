@@ -137,6 +137,17 @@ TEST(SupervisorTest, OverridesAReversalAfterItsReactionDelay) {
   EXPECT_TRUE(Same(sup.Filter(env, mine), mine));
   EXPECT_EQ(sup.mode(), Supervisor::Mode::kAutonomous);
   EXPECT_EQ(sup.overrides(), 1);
+  // unsafe again straight after the hand-back: the user notices as late as
+  // the first time, not at once (its count starts over when it takes control)
+  took_over_at = -1;
+  for (int k = 0; k < 20 && took_over_at < 0; ++k) {
+    env.PlaceTip(render::CenterlineView(cl, 420));
+    env.Step(env::Action{});
+    sup.Filter(env, env::Action{});
+    if (sup.mode() == Supervisor::Mode::kOverride) took_over_at = k;
+  }
+  EXPECT_EQ(took_over_at, 9);
+  EXPECT_EQ(sup.overrides(), 2);
 }
 
 TEST(SupervisorTest, AnUnskilledUserSteersAtRandomButReproducibly) {

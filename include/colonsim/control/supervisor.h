@@ -54,7 +54,9 @@ class SimulatedUser : public User {
   void Reset(uint64_t seed) override;
   // unsafe for longer than the reaction delay: wall pressed or tip gone back
   bool Overrides(const env::ColonEnv& env) override;
-  void TakeOver() override { steps_in_control_ = 0; }
+  // its reaction starts over: after a hand-back it notices unsafe motion as
+  // late as ever
+  void TakeOver() override { steps_in_control_ = 0, unsafe_steps_ = 0; }
   // idle for the reaction delay, then one discrete step per axis towards the
   // centreline ahead, inserting by hand; with probability 1 - skill a random
   // command instead
