@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <mutex>
 #include <sstream>
@@ -27,7 +28,15 @@ std::unique_ptr<control::Controller> MakeController(const std::string& spec, con
   const bool deterministic = root.Section("policy").GetBool("deterministic", false);
   if (spec == "rule-based") return std::make_unique<control::RuleBasedController>(rb_config);
   if (spec == "random") return std::make_unique<control::RandomController>();
-  if (spec.rfind("policy:", 0) == 0) return control::LoadPolicyController(spec.substr(7), deterministic);
+  if (spec.rfind("policy:", 0) == 0) {
+    auto policy = control::LoadPolicyController(spec.substr(7), deterministic);
+    const int frame_px = env::EnvConfigFromYaml(root).image_size;
+    if (policy->frame_size_px() != frame_px)
+      throw Error("controller '" + spec + "': the network takes " + std::to_string(policy->frame_size_px()) +
+                  " px frames but the camera gives " + std::to_string(frame_px) + " px; set env.image_size: " +
+                  std::to_string(policy->frame_size_px()) + " in the config (as in the run's config.yaml)");
+    return policy;
+  }
   throw Error("controller '" + spec + "': unknown (use rule-based, random or policy:PATH)");
 }
 
@@ -186,11 +195,15 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
     result.episodes = kept;
   };
 
-  auto worker = [&](int t) {
+  // a worker's error ends the run: the others stop after their episode, what
+  // finished is kept, and the error is raised here
+  std::exception_ptr error;
+  std::atomic<bool> failed{false};
+  auto run_episodes = [&](int t) {
     env::ColonEnv& env = *envs[t];
     control::Controller& controller = *controllers[t];
     for (int k = next++; k < req.episodes; k = next++) {
-      if (stop && stop->load()) return;
+      if ((stop && stop->load()) || failed) return;
       std::unique_ptr<VideoWriter> video;
       if (req.video && k == 0)
         video = std::make_unique<VideoWriter>((fs::path(req.out_dir) / "episode_0").string(), req.video_size,
@@ -216,6 +229,15 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
       write_files();
     }
   };
+  auto worker = [&](int t) {
+    try {
+      run_episodes(t);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!error) error = std::current_exception();
+      failed = true;
+    }
+  };
 
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker, t);
@@ -230,7 +252,7 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
     int64_t finished_steps = 0;
     for (int k = 0; k < req.episodes; ++k)
       if (finished[k]) ++n, ok += done[k].success > 0, finished_steps += static_cast<int64_t>(done[k].steps);
-    last = n == req.episodes || (stop && stop->load());
+    last = n == req.episodes || (stop && stop->load()) || failed;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!last && el - last_print < interval_s) continue;
     last_print = el;
@@ -245,6 +267,7 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
   for (auto& t : pool) t.join();
   if (tty) std::fprintf(stderr, "\n");
   write_files();
+  if (error) std::rethrow_exception(error);
   result.interrupted = stop && stop->load();
 
   std::vector<std::vector<Eigen::Vector3d>> kept_paths;

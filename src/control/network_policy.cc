@@ -26,6 +26,8 @@ void NetworkPolicy::Reset(uint64_t seed) {
   rng_.seed(seed ^ 0x5DEECE66Dull);
 }
 
+int NetworkPolicy::frame_size_px() const { return net_->config().input_size; }
+
 env::Action NetworkPolicy::Act(const Image& frame, bool deterministic) {
   if (frame.width != net_->config().input_size || frame.height != net_->config().input_size)
     throw Error("policy: frames are " + std::to_string(frame.width) + " px but the network takes " +

@@ -8,6 +8,8 @@
 
 #include "colonsim/common/error.h"
 #include "colonsim/metrics/report.h"
+#include "colonsim/nn/checkpoint.h"
+#include "colonsim/nn/net.h"
 
 namespace colonsim::app {
 namespace {
@@ -110,6 +112,23 @@ TEST_F(EvaluationTest, BadInputIsRefusedBeforeAnyEpisode) {
   EXPECT_THROW(Evaluate(r, Short(), nullptr), colonsim::Error);
   EXPECT_THROW(Evaluate(Request("bad"), Config::LoadString("env:\n  horizon_step: 5\n", "typo"), nullptr),
                colonsim::Error);
+  // a 64 px network on 128 px frames: refused up front with the fix, not
+  // thrown from a worker thread mid-episode
+  nn::NetConfig small;
+  small.input_size = 64;
+  nn::Net net(small, 1);
+  net.InitParams(1);
+  nn::SaveCheckpoint((dir_ / "p64.ckpt").string(), net, nullptr);
+  r = Request("bad");
+  r.controller = "policy:" + (dir_ / "p64.ckpt").string();
+  try {
+    Evaluate(r, Short(), nullptr);
+    ADD_FAILURE() << "a 64 px policy ran on 128 px frames";
+  } catch (const colonsim::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("env.image_size: 64"), std::string::npos) << e.what();
+  }
+  r.out_dir = (dir_ / "p64").string();  // with frames to match it runs
+  EXPECT_NO_THROW(Evaluate(r, Config::LoadString("env:\n  horizon_steps: 20\n  image_size: 64\n", "p64"), nullptr));
   fs::create_directories(dir_ / "ro");
   chmod((dir_ / "ro").c_str(), 0500);
   if (access((dir_ / "ro").c_str(), W_OK) != 0) {  // root may write anywhere

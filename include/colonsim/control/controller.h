@@ -23,6 +23,8 @@ class Controller {
   // the action for the current observation
   virtual env::Action Act(const Image& frame, const vision::Lumen& lumen) = 0;
   virtual std::string name() const = 0;
+  // the square frame size it needs in px; 0 = any
+  virtual int frame_size_px() const { return 0; }
 };
 
 //---------------------------------- rule-based ---------------------------------
@@ -69,6 +71,8 @@ class Policy {
   virtual void Reset(uint64_t seed) = 0;
   // the action for one frame; deterministic = the most likely action per branch
   virtual env::Action Act(const Image& frame, bool deterministic) = 0;
+  // the square frame size it needs in px; 0 = any
+  virtual int frame_size_px() const { return 0; }
 };
 
 // a Policy as a Controller: eval's policy:PATH
@@ -81,6 +85,7 @@ class PolicyController : public Controller {
     return policy_->Act(frame, deterministic_);
   }
   std::string name() const override { return name_; }
+  int frame_size_px() const override { return policy_->frame_size_px(); }
 
  private:
   std::unique_ptr<Policy> policy_;

@@ -20,6 +20,7 @@ class NetworkPolicy : public Policy {
   explicit NetworkPolicy(const std::string& checkpoint_path);
   void Reset(uint64_t seed) override;
   env::Action Act(const Image& frame, bool deterministic) override;
+  int frame_size_px() const override;
   const nn::Net& net() const { return *net_; }
 
  private:
