@@ -2,13 +2,17 @@
 //                [--episodes N] [--colons C0,C1,C2,C3]
 // K training runs (seeds 1..K), each evaluated on the colons, and the paper's
 // Table I layout as mean +- std over the seeds (the paper trained 10 seeds).
+// Rerun the same command to continue: finished seeds are not trained again,
+// finished evaluations are read back.
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 #include "colonsim/app/commands.h"
 #include "colonsim/app/evaluation.h"
 #include "colonsim/common/error.h"
+#include "colonsim/metrics/report.h"
 #include "colonsim/metrics/table.h"
 #include "colonsim/rl/trainer.h"
 
@@ -16,6 +20,20 @@ namespace colonsim::app {
 namespace fs = std::filesystem;
 namespace {
 
+// this seed's evaluation on a colon, if already done with the same policy,
+// eval config and episode count (a rerun after an interruption, or the table
+// again): read back, not run again
+std::optional<metrics::Summary> DoneEval(const fs::path& dir, const std::string& controller,
+                                         const fs::path& policy, const Config& eval_cfg, int episodes) {
+  const fs::path json = dir / "summary.json";
+  std::error_code ec;
+  if (!fs::exists(json) || fs::last_write_time(json, ec) < fs::last_write_time(policy, ec)) return {};
+  const metrics::SummaryFile f = metrics::ReadSummaryJson(json.string());
+  if (f.summary.episodes != episodes || f.run.controller != controller || !f.run.config.is_string() ||
+      f.run.config.get<std::string>() != eval_cfg.Dump())
+    return {};
+  return f.summary;
+}
 
 }  // namespace
 
@@ -41,6 +59,7 @@ void AddSeedsCommand(CLI::App& app) {
     const std::string eval_path =
         a->eval_config.empty() ? std::string(COLONSIM_ROOT) + "/configs/env.yaml" : a->eval_config;
     const auto colons = SplitComma(a->colons);
+    const Config eval_cfg = Config::LoadFile(eval_path);  // a bad file fails before any training
     // per colon and metric, the per-seed means
     std::map<std::string, std::map<std::string, std::vector<double>>> means;
     for (int k = 1; k <= a->seeds; ++k) {
@@ -56,14 +75,22 @@ void AddSeedsCommand(CLI::App& app) {
         if (StopRequested()) throw Error("interrupted: rerun the same command to continue");
       }
       for (const auto& colon : colons) {
+        const fs::path eval_dir = run / "eval" / fs::path(colon).stem();
+        const std::string controller = "policy:" + (run / "policy.ckpt").string();
+        if (auto done = DoneEval(eval_dir, controller, run / "policy.ckpt", eval_cfg, a->episodes)) {
+          std::fprintf(stderr, "[seeds] seed %d on %s: evaluated before, read from %s/summary.json\n", k,
+                       colon.c_str(), eval_dir.c_str());
+          for (const auto& m : done->metrics) means[fs::path(colon).stem().string()][m.name].push_back(m.mean);
+          continue;
+        }
         EvalRequest req;
         req.colon = colon;
-        req.controller = "policy:" + (run / "policy.ckpt").string();
+        req.controller = controller;
         req.episodes = a->episodes;
         req.seed = static_cast<uint64_t>(k);
         req.threads = a->threads;
-        req.out_dir = (run / "eval" / fs::path(colon).stem()).string();
-        const EvalResult r = Evaluate(req, Config::LoadFile(eval_path), &StopRequested());
+        req.out_dir = eval_dir.string();
+        const EvalResult r = Evaluate(req, eval_cfg, &StopRequested());
         if (r.interrupted) throw Error("interrupted: rerun the same command to continue");
         for (const auto& m : r.summary.metrics) means[fs::path(colon).stem().string()][m.name].push_back(m.mean);
       }

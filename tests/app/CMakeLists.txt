@@ -8,3 +8,7 @@ if(EXISTS ${COLONSIM_ROOT}/assets/policies/dvc_c0.ckpt)
   add_test(NAME policy_regression COMMAND bash ${COLONSIM_ROOT}/tools/regression.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(policy_regression PROPERTIES TIMEOUT 900)
 endif()
+# the seeds command runs the real binary
+colonsim_add_test(seeds_test SOURCES seeds_test.cc DEPS colonsim_app)
+add_dependencies(seeds_test colonsim)
+target_compile_definitions(seeds_test PRIVATE COLONSIM_BIN="$<TARGET_FILE:colonsim>")

@@ -1,0 +1,95 @@
+// `colonsim seeds` end to end on a tiny run: 2 seeds of 512 training steps,
+// each evaluated for 1 short episode on C0; the table over seeds; a rerun
+// reads the finished work back instead of redoing it.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+namespace fs = std::filesystem;
+
+const char* kTrain = R"(
+ppo:
+  num_envs: 2
+  env_threads: 2
+  time_horizon: 64
+  sequence_length: 16
+  minibatch_size: 32
+  epochs: 1
+  checkpoint_every_steps: 512
+  learner_threads: 1
+net:
+  input_size: 64
+env:
+  image_size: 64
+  horizon_steps: 200
+stages:
+  - name: C0
+    colons: C0
+    steps: 512
+)";
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+class SeedsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("colonsim_seeds_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "train.yaml") << kTrain;
+    std::ofstream(dir_ / "eval.yaml") << "env:\n  horizon_steps: 100\n  image_size: 64\n";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  // runs the command; its stdout and stderr land in dir_/log.txt
+  int Seeds() const {
+    const std::string cmd = std::string(COLONSIM_BIN) + " seeds --config " + (dir_ / "train.yaml").string() +
+                            " --eval-config " + (dir_ / "eval.yaml").string() + " --out " +
+                            (dir_ / "run").string() + " --seeds 2 --episodes 1 --colons C0 > " +
+                            (dir_ / "log.txt").string() + " 2>&1";
+    return std::system(cmd.c_str());
+  }
+  fs::path dir_;
+};
+
+TEST_F(SeedsTest, TrainsEachSeedAndTablesThemOnceOnly) {
+  ASSERT_EQ(Seeds(), 0) << Slurp(dir_ / "log.txt");
+  const fs::path run = dir_ / "run";
+  for (const char* seed : {"seed_1", "seed_2"}) {
+    EXPECT_TRUE(fs::exists(run / seed / "policy.ckpt")) << seed;
+    EXPECT_TRUE(fs::exists(run / seed / "eval" / "C0" / "summary.json")) << seed;
+  }
+  // two seeds, two different networks
+  EXPECT_NE(Slurp(run / "seed_1" / "policy.ckpt"), Slurp(run / "seed_2" / "policy.ckpt"));
+  const std::string table = Slurp(run / "table.md");
+  EXPECT_NE(table.find("DVC (2 seeds)"), std::string::npos) << table;
+  EXPECT_NE(table.find("C0"), std::string::npos) << table;
+
+  // the same command again: nothing trained or evaluated anew, the same table
+  const auto eval_time = fs::last_write_time(run / "seed_2" / "eval" / "C0" / "summary.json");
+  const auto policy_time = fs::last_write_time(run / "seed_1" / "policy.ckpt");
+  ASSERT_EQ(Seeds(), 0) << Slurp(dir_ / "log.txt");
+  EXPECT_EQ(fs::last_write_time(run / "seed_2" / "eval" / "C0" / "summary.json"), eval_time);
+  EXPECT_EQ(fs::last_write_time(run / "seed_1" / "policy.ckpt"), policy_time);
+  EXPECT_NE(Slurp(dir_ / "log.txt").find("evaluated before"), std::string::npos);
+  EXPECT_EQ(Slurp(run / "table.md"), table);
+}
+
+TEST_F(SeedsTest, AMissingEvalConfigFailsBeforeAnyTraining) {
+  fs::remove(dir_ / "eval.yaml");
+  EXPECT_NE(Seeds(), 0);
+  EXPECT_NE(Slurp(dir_ / "log.txt").find("eval.yaml"), std::string::npos) << Slurp(dir_ / "log.txt");
+  EXPECT_FALSE(fs::exists(dir_ / "run" / "seed_1" / "checkpoints"));
+}
+
+}  // namespace
