@@ -47,7 +47,7 @@ void AddSeedsCommand(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* s = app.add_subcommand("seeds", "Train K seeds, evaluate each, print Table I as mean +- std over seeds");
   s->add_option("--config", a->config, "training config")->capture_default_str();
-  s->add_option("--out", a->out, "folder: seed_<k>/ per seed, table.md/csv")->required();
+  s->add_option("--out", a->out, "folder: seed_<k>/ per seed, table.md/csv, learning_curves.png")->required();
   s->add_option("--seeds", a->seeds, "number of seeds (1..K)")->check(CLI::Range(1, 100))->capture_default_str();
   s->add_option("--episodes", a->episodes, "eval episodes per colon and seed")->capture_default_str();
   s->add_option("--colons", a->colons, "eval colons")->capture_default_str();
@@ -95,6 +95,9 @@ void AddSeedsCommand(CLI::App& app) {
         for (const auto& m : r.summary.metrics) means[fs::path(colon).stem().string()][m.name].push_back(m.mean);
       }
     }
+    std::vector<std::string> runs;
+    for (int k = 1; k <= a->seeds; ++k) runs.push_back((fs::path(a->out) / ("seed_" + std::to_string(k))).string());
+    PlotSeedCurves(runs, (fs::path(a->out) / "learning_curves.png").string());
     std::vector<metrics::TableEntry> entries;
     for (const auto& colon : colons) {
       const std::string name = fs::path(colon).stem().string();
@@ -104,9 +107,10 @@ void AddSeedsCommand(CLI::App& app) {
       for (const auto& [key, values] : means[name]) e.metrics.push_back(metrics::Stat(key, values));
       entries.push_back(e);
     }
-    const auto table = metrics::BuildComparisonTable(entries);
-    std::printf("%s(mean +- std over seeds of each seed's mean over episodes)\n",
-                metrics::FormatTableText(table).c_str());
+    auto table = metrics::BuildComparisonTable(entries);
+    table.note = "mean +- sample std over seeds of each seed's mean over its episodes; Mean row: mean of the "
+                 "colon means +- std across colons; TOI in minutes over successful episodes only";
+    std::printf("%s", metrics::FormatTableText(table).c_str());
     metrics::WriteTableMarkdown((fs::path(a->out) / "table.md").string(), table);
     metrics::WriteTableCsv((fs::path(a->out) / "table.csv").string(), table);
   });

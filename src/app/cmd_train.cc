@@ -2,8 +2,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <vector>
 #include <filesystem>
+#include <vector>
 
 #include "colonsim/app/commands.h"
 #include "colonsim/app/plots.h"
@@ -52,6 +52,24 @@ void PlotLearningCurve(const std::string& run_dir) {
   PlotLines((fs::path(run_dir) / "learning_curve.png").string(), {reward, success, progress, back},
             "learning curve: " + run_dir + " (trailing mean of " + std::to_string(kWindow) + " rows)",
             "env steps (millions)", "");
+}
+
+void PlotSeedCurves(const std::vector<std::string>& run_dirs, const std::string& png_path) {
+  constexpr int kWindow = 25;
+  std::vector<Series> series;
+  for (const auto& dir : run_dirs) {
+    const fs::path csv = fs::path(dir) / "learning_curve.csv";
+    if (!fs::exists(csv)) continue;
+    std::string name = fs::path(dir).filename().string();
+    std::replace(name.begin(), name.end(), '_', ' ');  // seed_2 -> seed 2
+    Series s{name, {}, {}};
+    for (const auto& r : rl::ReadCurve(csv.string())) s.x.push_back(r.steps / 1e6), s.y.push_back(r.success);
+    s.y = TrailingMean(s.y, kWindow);
+    series.push_back(std::move(s));
+  }
+  if (series.empty()) return;
+  PlotLines(png_path, series, "success rate while training, per seed (trailing mean of " +
+            std::to_string(kWindow) + " rows)", "env steps (millions)", "");
 }
 
 void AddTrainCommand(CLI::App& app) {

@@ -10,9 +10,6 @@ namespace colonsim::metrics {
 namespace {
 
 constexpr char kMeanRow[] = "Mean";
-constexpr char kNote[] =
-    "mean +- sample std over episodes; Mean row: mean of the colon means +- std across "
-    "colons; TOI in minutes over successful episodes only";
 
 int IndexOf(const std::vector<std::string>& v, const std::string& s) {
   auto it = std::find(v.begin(), v.end(), s);
@@ -158,7 +155,7 @@ std::string FormatTableText(const ComparisonTable& t) {
     if (r + 1 == t.rows.size()) out += header_rule + "\n";
     out += line(t.rows[r], [&](size_t k) { return grid[r][k]; });
   }
-  return out + "(" + kNote + ")\n";
+  return out + "(" + t.note + ")\n";
 }
 
 std::string FormatTableMarkdown(const ComparisonTable& t) {
@@ -166,7 +163,7 @@ std::string FormatTableMarkdown(const ComparisonTable& t) {
   std::string out = "Comparison of ";
   for (size_t g = 0; g < t.controllers.size(); ++g)
     out.append(g ? ", `" : "`").append(t.controllers[g]).append("`");
-  out.append(" (").append(kNote).append(").\n\n| Colon |");
+  out.append(" (").append(t.note).append(").\n\n| Colon |");
   std::string rule = "|---|";
   for (size_t g = 0; g < t.controllers.size(); ++g)
     for (size_t c = 0; c < t.columns.size(); ++c) {

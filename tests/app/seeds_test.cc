@@ -74,6 +74,7 @@ TEST_F(SeedsTest, TrainsEachSeedAndTablesThemOnceOnly) {
   const std::string table = Slurp(run / "table.md");
   EXPECT_NE(table.find("DVC (2 seeds)"), std::string::npos) << table;
   EXPECT_NE(table.find("C0"), std::string::npos) << table;
+  EXPECT_GT(fs::file_size(run / "learning_curves.png"), 1000u);
 
   // the same command again: nothing trained or evaluated anew, the same table
   const auto eval_time = fs::last_write_time(run / "seed_2" / "eval" / "C0" / "summary.json");

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <string>
+#include <vector>
 
 namespace colonsim::app {
 
@@ -30,6 +31,8 @@ void AddTrainCommand(CLI::App& app);
 void AddSeedsCommand(CLI::App& app);
 // redraws <run>/learning_curve.png from its CSV
 void PlotLearningCurve(const std::string& run_dir);
+// the success rate of several runs (the seeds of one config) on one chart
+void PlotSeedCurves(const std::vector<std::string>& run_dirs, const std::string& png_path);
 // bench world | bench env
 void AddBenchCommand(CLI::App& app);
 

@@ -40,6 +40,10 @@ struct ComparisonTable {
   std::vector<std::string> rows;         // C0..C3 first, other colons first-seen, then "Mean"
   std::vector<TableColumn> columns;      // the same in every group
   std::vector<std::vector<std::vector<TableCell>>> cells;  // [row][controller][column]
+  // how the values were computed, printed with the table
+  std::string note =
+      "mean +- sample std over episodes; Mean row: mean of the colon means +- std across "
+      "colons; TOI in minutes over successful episodes only";
 };
 
 // ---------------------------------------------------------------------------
