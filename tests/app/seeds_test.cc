@@ -13,26 +13,8 @@
 namespace {
 namespace fs = std::filesystem;
 
-const char* kTrain = R"(
-ppo:
-  num_envs: 2
-  env_threads: 2
-  time_horizon: 64
-  sequence_length: 16
-  minibatch_size: 32
-  epochs: 1
-  checkpoint_every_steps: 512
-  learner_threads: 1
-net:
-  input_size: 64
-env:
-  image_size: 64
-  horizon_steps: 200
-stages:
-  - name: C0
-    colons: C0
-    steps: 512
-)";
+// rl's tiny training run (1024 steps; --max-steps cuts it to 512)
+const char* kTrain = COLONSIM_ROOT "/tests/rl/data/tiny_train.yaml";
 
 std::string Slurp(const fs::path& p) {
   std::ifstream f(p);
@@ -47,13 +29,12 @@ class SeedsTest : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("colonsim_seeds_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    std::ofstream(dir_ / "train.yaml") << kTrain;
     std::ofstream(dir_ / "eval.yaml") << "env:\n  horizon_steps: 100\n  image_size: 64\n";
   }
   void TearDown() override { fs::remove_all(dir_); }
   // runs the command; its stdout and stderr land in dir_/log.txt
   int Seeds() const {
-    const std::string cmd = std::string(COLONSIM_BIN) + " seeds --config " + (dir_ / "train.yaml").string() +
+    const std::string cmd = std::string(COLONSIM_BIN) + " seeds --config " + kTrain + " --max-steps 512" +
                             " --eval-config " + (dir_ / "eval.yaml").string() + " --out " +
                             (dir_ / "run").string() + " --seeds 2 --episodes 1 --colons C0 > " +
                             (dir_ / "log.txt").string() + " 2>&1";

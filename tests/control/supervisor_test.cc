@@ -114,16 +114,18 @@ TEST(SupervisorTest, OverridesAReversalAfterItsReactionDelay) {
   env.PlaceTip(render::CenterlineView(cl, 450));  // the straight descending colon
   env.Step(env::Action{});
   EXPECT_EQ(sup.Filter(env, env::Action{}).insertion, Insertion::kAuto);
-  // 30 mm behind the furthest point reached: unsafe; the user notices after
-  // 9 steps and takes over on the 10th
-  int took_over_at = -1;
-  for (int k = 0; k < 20 && took_over_at < 0; ++k) {
-    env.PlaceTip(render::CenterlineView(cl, 420));
-    env.Step(env::Action{});
-    sup.Filter(env, env::Action{});
-    if (sup.mode() == Supervisor::Mode::kOverride) took_over_at = k;
-  }
-  EXPECT_EQ(took_over_at, 9);
+  // held 30 mm behind the furthest point reached (unsafe): the step, from 0,
+  // on which the user takes over; it notices after 9 steps, on the 10th
+  auto reverse = [&] {
+    for (int k = 0; k < 20; ++k) {
+      env.PlaceTip(render::CenterlineView(cl, 420));
+      env.Step(env::Action{});
+      sup.Filter(env, env::Action{});
+      if (sup.mode() == Supervisor::Mode::kOverride) return k;
+    }
+    return -1;
+  };
+  EXPECT_EQ(reverse(), 9);
   EXPECT_EQ(sup.overrides(), 1);
   // and it reacts as late once in control: held still, then pushing
   for (int k = 0; k < 8; ++k) EXPECT_EQ(sup.Filter(env, env::Action{}).insertion, Insertion::kHold) << k;
@@ -139,14 +141,7 @@ TEST(SupervisorTest, OverridesAReversalAfterItsReactionDelay) {
   EXPECT_EQ(sup.overrides(), 1);
   // unsafe again straight after the hand-back: the user notices as late as
   // the first time, not at once (its count starts over when it takes control)
-  took_over_at = -1;
-  for (int k = 0; k < 20 && took_over_at < 0; ++k) {
-    env.PlaceTip(render::CenterlineView(cl, 420));
-    env.Step(env::Action{});
-    sup.Filter(env, env::Action{});
-    if (sup.mode() == Supervisor::Mode::kOverride) took_over_at = k;
-  }
-  EXPECT_EQ(took_over_at, 9);
+  EXPECT_EQ(reverse(), 9);
   EXPECT_EQ(sup.overrides(), 2);
 }
 

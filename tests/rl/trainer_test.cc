@@ -17,26 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // a small run: 2 envs at 64 px, checkpoints every 512 steps
-const char* kConfig = R"(
-ppo:
-  num_envs: 2
-  env_threads: 2
-  time_horizon: 64
-  sequence_length: 16
-  minibatch_size: 32
-  epochs: 2
-  checkpoint_every_steps: 512
-  learner_threads: 1
-net:
-  input_size: 64
-env:
-  image_size: 64
-  horizon_steps: 200
-stages:
-  - name: C0
-    colons: C0
-    steps: 1024
-)";
+const char* kConfig = COLONSIM_ROOT "/tests/rl/data/tiny_train.yaml";
 
 class TrainerTest : public ::testing::Test {
  protected:
@@ -44,7 +25,7 @@ class TrainerTest : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("colonsim_train_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    std::ofstream(dir_ / "cfg.yaml") << kConfig;
+    fs::copy_file(kConfig, dir_ / "cfg.yaml");
   }
   void TearDown() override { fs::remove_all(dir_); }
   TrainOptions Options(const std::string& run) const {
