@@ -206,7 +206,11 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
                  static_cast<long long>(state.steps), state.stage);
   } else {
     net.InitParams(ppo.seed);
-    WriteAtomic((out / "config.yaml").string(), cfg.yaml);
+    // the config as given; a --seed is said on top, as it wins over ppo.seed
+    const std::string seed_note = opt.seed_override >= 0 ? "# run seed " + std::to_string(opt.seed_override) +
+                                                               " (--seed; it overrides ppo.seed below)\n"
+                                                         : "";
+    WriteAtomic((out / "config.yaml").string(), seed_note + cfg.yaml);
     WriteAtomic(curve_path, kCurveHeader);
   }
 

@@ -50,6 +50,8 @@ TEST_F(SeedsTest, TrainsEachSeedAndTablesThemOnceOnly) {
     EXPECT_TRUE(fs::exists(run / seed / "policy.ckpt")) << seed;
     EXPECT_TRUE(fs::exists(run / seed / "eval" / "C0" / "summary.json")) << seed;
   }
+  // each run's config.yaml says its seed, which --seed set over ppo.seed
+  EXPECT_EQ(Slurp(run / "seed_2" / "config.yaml").rfind("# run seed 2 ", 0), 0u);
   // two seeds, two different networks
   EXPECT_NE(Slurp(run / "seed_1" / "policy.ckpt"), Slurp(run / "seed_2" / "policy.ckpt"));
   const std::string table = Slurp(run / "table.md");
