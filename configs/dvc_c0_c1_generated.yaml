@@ -1,8 +1,9 @@
 # Beyond the paper: DVC_C0+C1 (configs/dvc_c0_c1_progress.yaml) continued for
 # 500k steps on a distribution of generated colons, so that the sharp bends of
 # C2 and C3 have been seen in shape, not only in kind. Its first 1.5M steps are
-# those of dvc_c0_c1_progress.yaml, so a copy of that run resumes straight into
-# the generated stage (the learning-rate schedule then spans 2M steps).
+# those of dvc_c0_c1_progress.yaml, so `--from` that run's last checkpoint goes
+# straight into the generated stage (the learning-rate schedule then spans 2M
+# steps).
 ppo:
   num_envs: 4                   # envs stepped together (ours: 2 per core)
   env_threads: 2                # vectorised env worker threads (ours)

@@ -1,7 +1,8 @@
 # DVC_C0+C1 with the training aids of configs/dvc_c0_progress.yaml (ours): 1M
 # steps on C0, then 500k on C1 from that policy (Pore et al.). Its first 1M
 # steps are those of dvc_c0_progress.yaml (same seed, schedule over 1.5M), so
-# a copy of that run's 1M checkpoint resumes straight into the C1 stage.
+# `--from DVC_C0_RUN/checkpoints/step_0001000960.ckpt` (kept by its
+# keep_checkpoint_every_steps) goes straight into the C1 stage.
 ppo:
   num_envs: 4                   # envs stepped together (ours: 2 per core)
   env_threads: 2                # vectorised env worker threads (ours)

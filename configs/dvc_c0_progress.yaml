@@ -26,6 +26,7 @@ ppo:
   clip_schedule: linear         # epsilon decays to 0.1 (ML-Agents epsilon_schedule)
   normalize_advantages: true    # over the update buffer (ML-Agents)
   checkpoint_every_steps: 100000  # env steps between checkpoints (ours)
+  keep_checkpoint_every_steps: 500000  # env steps: also keep the checkpoint past each multiple, to branch DVC_C0+C1 off at 1M (ours)
   learner_threads: 2            # threads of the network's forward/backward (ours)
   seed: 1                       # run seed (ours)
 env:

@@ -1,4 +1,4 @@
-// colonsim train --config configs/dvc_c0.yaml --out runs/NAME [--resume] [--seed S]
+// colonsim train --config configs/dvc_c0.yaml --out runs/NAME [--resume | --from CKPT] [--seed S]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -79,6 +79,8 @@ void AddTrainCommand(CLI::App& app) {
   t->add_option("--config", opt->config_path, "training config (YAML)")->capture_default_str();
   t->add_option("--out", opt->out_dir, "run folder")->required();
   t->add_flag("--resume", opt->resume, "continue the run in --out from its last checkpoint");
+  t->add_option("--from", opt->from_checkpoint,
+                "start the new run in --out from another run's checkpoint (RUN/checkpoints/step_N.ckpt)");
   t->add_option("--seed", opt->seed_override, "run seed (overrides ppo.seed)");
   t->add_option("--max-steps", opt->max_steps, "stop after this many env steps (smoke tests)");
   t->add_option("--curve-every", opt->rows_every_iterations, "PPO iterations per learning-curve row")

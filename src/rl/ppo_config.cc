@@ -39,6 +39,8 @@ TrainConfig TrainConfigFromYaml(const Config& root) {
   p.normalize_advantages = c.GetBool("normalize_advantages", p.normalize_advantages);
   p.checkpoint_every_steps = static_cast<int64_t>(
       c.GetDouble("checkpoint_every_steps", static_cast<double>(p.checkpoint_every_steps), 1, 1e12));
+  p.keep_checkpoint_every_steps = static_cast<int64_t>(c.GetDouble(
+      "keep_checkpoint_every_steps", static_cast<double>(p.keep_checkpoint_every_steps), 0, 1e12));
   p.learner_threads = c.GetInt("learner_threads", p.learner_threads, 1, 64);
   p.seed = static_cast<uint64_t>(c.GetDouble("seed", static_cast<double>(p.seed), 0, 1e15));
   const std::string where = c.where();

@@ -29,13 +29,15 @@ namespace {
 struct State {
   int stage = 0;
   int64_t steps = 0, stage_steps = 0, iteration = 0, episodes = 0, segment = 0, curve_rows = 0;
+  int64_t kept_steps = -1;  // the newest checkpoint kept by keep_checkpoint_every_steps
   std::string collect_rng, learn_rng;
 };
 
 nlohmann::json ToJson(const State& s) {
   return {{"stage", s.stage},           {"steps", s.steps},     {"stage_steps", s.stage_steps},
           {"iteration", s.iteration},   {"episodes", s.episodes}, {"segment", s.segment},
-          {"curve_rows", s.curve_rows}, {"collect_rng", s.collect_rng}, {"learn_rng", s.learn_rng}};
+          {"curve_rows", s.curve_rows}, {"kept_steps", s.kept_steps}, {"collect_rng", s.collect_rng},
+          {"learn_rng", s.learn_rng}};
 }
 
 State FromJson(const nlohmann::json& j) {
@@ -47,6 +49,7 @@ State FromJson(const nlohmann::json& j) {
   s.episodes = j.at("episodes");
   s.segment = j.at("segment");
   s.curve_rows = j.at("curve_rows");
+  s.kept_steps = j.value("kept_steps", int64_t{-1});  // absent before session 4
   s.collect_rng = j.at("collect_rng");
   s.learn_rng = j.at("learn_rng");
   return s;
@@ -181,36 +184,57 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
     state.collect_rng = a.str();
     state.learn_rng = b.str();
   }
-  if (opt.resume) {
-    if (!fs::exists(latest))
-      throw Error("--resume: " + opt.out_dir + " has no checkpoint yet (latest.txt); start it without --resume");
-    const std::string name = ReadText(latest);
-    const std::string ckpt = (ckpt_dir / (name + ".ckpt")).string();
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(ReadText((ckpt_dir / (name + ".json")).string()));
-      state = FromJson(j);
-    } catch (const nlohmann::json::exception& e) {
-      throw Error("--resume: trainer state " + (ckpt_dir / (name + ".json")).string() + " is corrupt (" + e.what() +
-                  "); delete latest.txt to restart the run");
+  // the config as given; a --seed is said on top, as it wins over ppo.seed
+  std::string config_text = cfg.yaml;
+  if (opt.seed_override >= 0)
+    config_text = "# run seed " + std::to_string(opt.seed_override) + " (--seed; it overrides ppo.seed below)\n" +
+                  config_text;
+  if (opt.resume && !opt.from_checkpoint.empty())
+    throw Error("--from starts a new run from another run's checkpoint; --resume continues this one: use one");
+  if (opt.resume || !opt.from_checkpoint.empty()) {
+    // --resume: this run's newest checkpoint; --from: the one named, of another run
+    fs::path ckpt;
+    if (opt.resume) {
+      if (!fs::exists(latest))
+        throw Error("--resume: " + opt.out_dir + " has no checkpoint yet (latest.txt); start it without --resume");
+      ckpt = ckpt_dir / (ReadText(latest) + ".ckpt");
+    } else {
+      ckpt = fs::path(opt.from_checkpoint).replace_extension(".ckpt");
+      if (!fs::exists(ckpt))
+        throw Error("--from " + opt.from_checkpoint + ": no checkpoint " + ckpt.string() +
+                    " (name one in another run's checkpoints/ folder)");
     }
-    nn::LoadCheckpoint(ckpt, &net, &learner.adam());
+    const fs::path json = fs::path(ckpt).replace_extension(".json");
+    try {
+      state = FromJson(nlohmann::json::parse(ReadText(json.string())));
+    } catch (const nlohmann::json::exception& e) {
+      throw Error("trainer state " + json.string() + " is corrupt (" + e.what() +
+                  (opt.resume ? "); delete latest.txt to restart the run" : "); choose another checkpoint"));
+    }
+    nn::LoadCheckpoint(ckpt.string(), &net, &learner.adam());
     std::istringstream(state.learn_rng) >> learn_rng;
+    const std::string name = ckpt.stem().string();
+    std::string old_curve = fs::exists(curve_path) ? ReadText(curve_path) : std::string();
+    if (!opt.resume) {  // the new run starts with a copy of the checkpoint and its curve
+      const fs::path from_curve = ckpt.parent_path().parent_path() / "learning_curve.csv";
+      old_curve = fs::exists(from_curve) ? ReadText(from_curve.string()) : std::string();
+      fs::copy_file(ckpt, ckpt_dir / ckpt.filename(), fs::copy_options::overwrite_existing);
+      fs::copy_file(json, ckpt_dir / json.filename(), fs::copy_options::overwrite_existing);
+      WriteAtomic((out / "config.yaml").string(), "# continued from " + fs::absolute(ckpt).string() + "\n" +
+                                                      config_text);
+      WriteAtomic(latest, name);
+    }
     // the curve keeps the rows the checkpoint had seen
-    std::istringstream curve(fs::exists(curve_path) ? ReadText(curve_path) : std::string());
+    std::istringstream curve(old_curve);
     std::string kept = kCurveHeader, line;
     std::getline(curve, line);
     for (int64_t r = 0; r < state.curve_rows && std::getline(curve, line); ++r) kept += line + "\n";
     WriteAtomic(curve_path, kept);
-    std::fprintf(stderr, "[train] resumed %s at %lld steps (stage %d)\n", name.c_str(),
-                 static_cast<long long>(state.steps), state.stage);
+    std::fprintf(stderr, "[train] %s %s at %lld steps (stage %d)\n", opt.resume ? "resumed" : "continued from",
+                 opt.resume ? name.c_str() : ckpt.c_str(), static_cast<long long>(state.steps), state.stage);
   } else {
     net.InitParams(ppo.seed);
-    // the config as given; a --seed is said on top, as it wins over ppo.seed
-    const std::string seed_note = opt.seed_override >= 0 ? "# run seed " + std::to_string(opt.seed_override) +
-                                                               " (--seed; it overrides ppo.seed below)\n"
-                                                         : "";
-    WriteAtomic((out / "config.yaml").string(), seed_note + cfg.yaml);
+    WriteAtomic((out / "config.yaml").string(), config_text);
     WriteAtomic(curve_path, kCurveHeader);
   }
 
@@ -227,9 +251,12 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
   const bool tty = isatty(STDERR_FILENO);
   double last_status = -1e9;
 
+  int64_t saved_steps = state.steps;  // of the newest checkpoint
   auto save_checkpoint = [&](bool final) {
     char name[64];
     std::snprintf(name, sizeof name, "step_%010lld", static_cast<long long>(state.steps));
+    const int64_t k = ppo.keep_checkpoint_every_steps, kept_before = state.kept_steps;
+    if (k > 0 && state.steps / k > saved_steps / k) state.kept_steps = state.steps;
     const std::string ckpt = (ckpt_dir / (std::string(name) + ".ckpt")).string();
     nn::SaveCheckpoint(ckpt, net, &learner.adam());
     std::ostringstream lr;
@@ -238,10 +265,13 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
     WriteAtomic((ckpt_dir / (std::string(name) + ".json")).string(), ToJson(state).dump(1) + "\n");
     const std::string previous = fs::exists(latest) ? ReadText(latest) : "";
     WriteAtomic(latest, name);  // the checkpoint exists only once this names it
-    if (!previous.empty() && previous != name) {
+    // the previous one goes, unless it was the first past a multiple of
+    // keep_checkpoint_every_steps (a point to branch a curriculum from)
+    if (!previous.empty() && previous != name && std::stoll(previous.substr(5)) != kept_before) {
       fs::remove(ckpt_dir / (previous + ".ckpt"), ec);
       fs::remove(ckpt_dir / (previous + ".json"), ec);
     }
+    saved_steps = state.steps;
     if (final) nn::SaveCheckpoint((out / "policy.ckpt").string(), net, nullptr);
     if (on_checkpoint) on_checkpoint(opt.out_dir);
   };

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -119,6 +120,54 @@ TEST_F(TrainerTest, BadInputFailsBeforeAnyWork) {
   TrainOptions r = Options("c");
   r.resume = true;
   EXPECT_THROW(Train(r, nullptr, nullptr), colonsim::Error);
+}
+
+// checkpoints every 256 steps, each kept past a multiple of 512; a second
+// run branches from the 512-step one into a C1 stage (a curriculum's fork)
+TEST_F(TrainerTest, KeepsBranchPointsAndContinuesFromThem) {
+  const std::string small =
+      "ppo:\n  num_envs: 2\n  time_horizon: 64\n  sequence_length: 16\n  minibatch_size: 32\n  epochs: 1\n"
+      "  checkpoint_every_steps: 256\n  keep_checkpoint_every_steps: 512\n  learner_threads: 1\n"
+      "net:\n  input_size: 64\nenv:\n  image_size: 64\n  horizon_steps: 200\n";
+  std::ofstream(dir_ / "keep.yaml") << small << "stages:\n  - colons: C0\n    steps: 1024\n";
+  std::ofstream(dir_ / "fork.yaml") << small
+                                    << "stages:\n  - colons: C0\n    steps: 512\n  - colons: C1\n    steps: 512\n";
+  TrainOptions a = Options("a");
+  a.config_path = (dir_ / "keep.yaml").string();
+  Train(a, nullptr, nullptr);
+  std::vector<std::string> kept;
+  for (const auto& e : fs::directory_iterator(dir_ / "a" / "checkpoints"))
+    if (e.path().extension() == ".ckpt") kept.push_back(e.path().stem().string());
+  std::sort(kept.begin(), kept.end());
+  EXPECT_EQ(kept, (std::vector<std::string>{"step_0000000512", "step_0000001024"}));
+
+  TrainOptions b = Options("b");
+  b.config_path = (dir_ / "fork.yaml").string();
+  b.from_checkpoint = (dir_ / "a" / "checkpoints" / "step_0000000512.ckpt").string();
+  Train(b, nullptr, nullptr);
+  const auto ra = ReadCurve((dir_ / "a" / "learning_curve.csv").string());
+  const auto rb = ReadCurve((dir_ / "b" / "learning_curve.csv").string());
+  ASSERT_EQ(rb.size(), ra.size());
+  for (size_t i = 0; i < rb.size(); ++i) {
+    EXPECT_EQ(rb[i].steps, ra[i].steps);
+    // the first 512 steps are the source run's; then the C1 stage
+    EXPECT_EQ(rb[i].stage, rb[i].steps <= 512 ? 0 : 1) << i;
+    if (rb[i].steps <= 512) EXPECT_EQ(rb[i].policy_loss, ra[i].policy_loss) << i;
+  }
+  std::ifstream cfg(dir_ / "b" / "config.yaml");
+  std::string first;
+  std::getline(cfg, first);
+  EXPECT_EQ(first.rfind("# continued from ", 0), 0u) << first;
+  EXPECT_TRUE(fs::exists(dir_ / "b" / "policy.ckpt"));
+
+  // --from with --resume, or from nothing, is refused
+  TrainOptions c = Options("c");
+  c.from_checkpoint = b.from_checkpoint;
+  c.resume = true;
+  EXPECT_THROW(Train(c, nullptr, nullptr), colonsim::Error);
+  c.resume = false;
+  c.from_checkpoint = (dir_ / "a" / "checkpoints" / "step_0000000256.ckpt").string();
+  EXPECT_THROW(Train(c, nullptr, nullptr), colonsim::Error);
 }
 
 }  // namespace

@@ -37,6 +37,7 @@ struct PpoConfig {
   bool normalize_advantages = true;  // over the update buffer (ML-Agents)
   // ------------------------------ run control --------------------------------
   int64_t checkpoint_every_steps = 100000;  // env steps between checkpoints (ours)
+  int64_t keep_checkpoint_every_steps = 0;  // also keep the first checkpoint past each multiple; 0: latest only (ours)
   int learner_threads = 2;       // threads of the network's forward/backward (ours)
   uint64_t seed = 1;             // run seed (ours)
 

@@ -11,6 +11,11 @@
 // zero memory, seeded by the segment; the network, Adam, both RNGs and the
 // counters are saved. So a run killed after a checkpoint and resumed repeats
 // exactly what the uninterrupted run does from there.
+//
+// --from branches: a new run starts from another run's checkpoint (its
+// network, Adam, counters and curve so far) and goes on with its own config,
+// e.g. DVC_C0+C1 from DVC_C0's 1M-step checkpoint, kept for that by
+// ppo.keep_checkpoint_every_steps.
 #ifndef COLONSIM_RL_TRAINER_H_
 #define COLONSIM_RL_TRAINER_H_
 
@@ -45,6 +50,7 @@ struct TrainOptions {
   std::string config_path;
   std::string out_dir;
   bool resume = false;
+  std::string from_checkpoint;  // --from: start this new run from another run's checkpoint
   int64_t seed_override = -1;  // --seed
   int64_t max_steps = -1;      // stop early (smoke tests); -1: the stages' total
   int rows_every_iterations = 10;
