@@ -214,10 +214,11 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
     nn::LoadCheckpoint(ckpt.string(), &net, &learner.adam());
     std::istringstream(state.learn_rng) >> learn_rng;
     const std::string name = ckpt.stem().string();
-    std::string old_curve = fs::exists(curve_path) ? ReadText(curve_path) : std::string();
-    if (!opt.resume) {  // the new run starts with a copy of the checkpoint and its curve
-      const fs::path from_curve = ckpt.parent_path().parent_path() / "learning_curve.csv";
-      old_curve = fs::exists(from_curve) ? ReadText(from_curve.string()) : std::string();
+    // the curve so far: this run's, or (--from) the other run's
+    const fs::path curve_src =
+        opt.resume ? fs::path(curve_path) : ckpt.parent_path().parent_path() / "learning_curve.csv";
+    const std::string old_curve = fs::exists(curve_src) ? ReadText(curve_src.string()) : std::string();
+    if (!opt.resume) {  // the new run starts with a copy of the checkpoint
       fs::copy_file(ckpt, ckpt_dir / ckpt.filename(), fs::copy_options::overwrite_existing);
       fs::copy_file(json, ckpt_dir / json.filename(), fs::copy_options::overwrite_existing);
       WriteAtomic((out / "config.yaml").string(), "# continued from " + fs::absolute(ckpt).string() + "\n" +
@@ -251,27 +252,26 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
   const bool tty = isatty(STDERR_FILENO);
   double last_status = -1e9;
 
-  int64_t saved_steps = state.steps;  // of the newest checkpoint
   auto save_checkpoint = [&](bool final) {
     char name[64];
     std::snprintf(name, sizeof name, "step_%010lld", static_cast<long long>(state.steps));
+    const std::string previous = fs::exists(latest) ? ReadText(latest) : "";
+    const int64_t previous_steps = previous.empty() ? 0 : std::stoll(previous.substr(5));  // "step_N"
     const int64_t k = ppo.keep_checkpoint_every_steps, kept_before = state.kept_steps;
-    if (k > 0 && state.steps / k > saved_steps / k) state.kept_steps = state.steps;
+    if (k > 0 && state.steps / k > previous_steps / k) state.kept_steps = state.steps;
     const std::string ckpt = (ckpt_dir / (std::string(name) + ".ckpt")).string();
     nn::SaveCheckpoint(ckpt, net, &learner.adam());
     std::ostringstream lr;
     lr << learn_rng;
     state.learn_rng = lr.str();
     WriteAtomic((ckpt_dir / (std::string(name) + ".json")).string(), ToJson(state).dump(1) + "\n");
-    const std::string previous = fs::exists(latest) ? ReadText(latest) : "";
     WriteAtomic(latest, name);  // the checkpoint exists only once this names it
     // the previous one goes, unless it was the first past a multiple of
     // keep_checkpoint_every_steps (a point to branch a curriculum from)
-    if (!previous.empty() && previous != name && std::stoll(previous.substr(5)) != kept_before) {
+    if (!previous.empty() && previous != name && previous_steps != kept_before) {
       fs::remove(ckpt_dir / (previous + ".ckpt"), ec);
       fs::remove(ckpt_dir / (previous + ".json"), ec);
     }
-    saved_steps = state.steps;
     if (final) nn::SaveCheckpoint((out / "policy.ckpt").string(), net, nullptr);
     if (on_checkpoint) on_checkpoint(opt.out_dir);
   };
