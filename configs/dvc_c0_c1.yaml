@@ -3,6 +3,7 @@ ppo:
   num_envs: 4                   # envs stepped together (ours: 2 per core)
   env_threads: 2                # vectorised env worker threads (ours)
   checkpoint_every_steps: 100000  # env steps between checkpoints (ours)
+  keep_checkpoint_every_steps: 500000  # env steps: also keep the checkpoint past each multiple (the end of the C0 stage) (ours)
   seed: 1                       # run seed (ours)
 net:
   input_size: 128               # px (paper)

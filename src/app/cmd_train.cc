@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "colonsim/app/commands.h"
@@ -90,8 +91,11 @@ void AddTrainCommand(CLI::App& app) {
     InstallStopHandler();  // finish the segment, checkpoint, stop
     rl::Train(*opt, &StopRequested(), PlotLearningCurve);
     PlotLearningCurve(opt->out_dir);  // also when --resume found the run finished
-    std::printf("run: %s\npolicy: %s/policy.ckpt\ncurve: %s/learning_curve.png\n", opt->out_dir.c_str(),
-                opt->out_dir.c_str(), opt->out_dir.c_str());
+    const std::string& out = opt->out_dir;
+    std::printf("run: %s\n", out.c_str());
+    if (std::filesystem::exists(out + "/policy.ckpt"))  // not after a stop: the run goes on
+      std::printf("policy: %s/policy.ckpt\n", out.c_str());
+    std::printf("curve: %s/learning_curve.png\n", out.c_str());
   });
 }
 

@@ -13,7 +13,8 @@ namespace {
 std::atomic<bool> g_stop{false};
 void OnStopSignal(int) {
   g_stop = true;
-  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C (or SIGTERM) quits at once
+  std::signal(SIGTERM, SIG_DFL);
 }
 }  // namespace
 

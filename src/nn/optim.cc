@@ -37,9 +37,12 @@ void Adam::Step(float* params, float* grads, float lr, int num_threads, float gr
     return;
   }
   if (!pool_ || pool_->size() != num_threads) pool_ = std::make_unique<ThreadPool>(num_threads);
-  pool_->Run([&](int t) {
-    const size_t chunk = (n / num_threads + 15) / 16 * 16;  // 64-byte aligned shares
-    range(std::min(n, t * chunk), t + 1 == num_threads ? n : std::min(n, (t + 1) * chunk));
+  // chunks are claimed, not assigned by thread: a worker that wakes late
+  // leaves its share to the caller instead of leaving it unstepped
+  const size_t chunk = (n / (4 * num_threads) + 15) / 16 * 16 + 16;  // 64-byte aligned
+  TaskCounter tasks;
+  pool_->Run([&](int) {
+    for (size_t lo; (lo = tasks.Claim() * chunk) < n;) range(lo, std::min(n, lo + chunk));
   });
 }
 

@@ -29,11 +29,13 @@ void ThreadPool::Work(int t) {
     SpinThenWait(generation_, seen);
     seen = generation_.load();
     if (stop_.load()) return;
-    // join only a job that is still open: a late worker must not touch a
-    // job whose caller has returned
-    uint32_t s = state_.load();
+    // join only the job woken for, and only while it is open: a late worker
+    // must not touch a job whose caller has returned, nor join a later job
+    // twice (its fn would run twice for the same t)
+    uint64_t s = state_.load();
     bool joined = false;
-    while ((s & kOpen) && !joined) joined = state_.compare_exchange_weak(s, s + 1);
+    while ((s >> 32) == seen && (s & kOpen) && !joined)
+      joined = state_.compare_exchange_weak(s, s + 1);
     if (!joined) continue;
     call_(fn_, t);
     finished_.fetch_add(1);
@@ -48,11 +50,12 @@ void ThreadPool::RunRaw(void (*call)(void*, int), void* fn) {
   }
   call_ = call, fn_ = fn;
   finished_.store(0);
-  state_.store(kOpen);
-  generation_.fetch_add(1);
+  const uint32_t gen = generation_.load() + 1;
+  state_.store(uint64_t(gen) << 32 | kOpen);
+  generation_.store(gen);
   generation_.notify_all();
   call(fn, 0);
-  const uint32_t joined = state_.fetch_and(~kOpen) & ~kOpen;  // close the job
+  const uint32_t joined = uint32_t(state_.fetch_and(~kOpen) & (kOpen - 1));  // close the job
   for (uint32_t f = finished_.load(); f < joined; f = finished_.load()) SpinThenWait(finished_, f);
 }
 

@@ -251,6 +251,7 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
   const int64_t steps_at_start = state.steps;
   const bool tty = isatty(STDERR_FILENO);
   double last_status = -1e9;
+  bool stop_said = false;  // the user was told a stop waits for the checkpoint
 
   auto save_checkpoint = [&](bool final) {
     char name[64];
@@ -285,6 +286,7 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
       RolloutCollector collector(&envs, &net, 0);
       collector.set_rng_state(state.collect_rng);
       collector.Restart();
+      const int64_t segment_start = state.steps;
       const int64_t segment_end = std::min({state.steps + ppo.checkpoint_every_steps,
                                             state.steps + (st.steps - state.stage_steps), total});
       CurveRow row;
@@ -340,6 +342,13 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
         curve << CurveLine(row) << std::flush;
         ++state.curve_rows;
 
+        if (stop && stop->load() && !stop_said) {  // the checkpoint is a segment's end
+          stop_said = true;
+          std::fprintf(stderr,
+                       "\n[train] stopping at the next checkpoint, step %lld; Ctrl-C again quits at "
+                       "once (back to step %lld on --resume)\n",
+                       static_cast<long long>(segment_end), static_cast<long long>(segment_start));
+        }
         const double el = std::chrono::duration<double>(Clock::now() - t_start).count();
         if (el - last_status > (tty ? 1.0 : 30.0)) {
           last_status = el;

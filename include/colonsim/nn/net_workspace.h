@@ -1,5 +1,5 @@
 // Internal to src/nn (the net's two source files share it): tensor ids,
-// work-splitting helpers and the buffers the forward caches for the backward.
+// helpers and the buffers the forward caches for the backward.
 #ifndef COLONSIM_NN_NET_WORKSPACE_H_
 #define COLONSIM_NN_NET_WORKSPACE_H_
 
@@ -7,7 +7,6 @@
 #include <atomic>
 #include <cstdint>
 #include <type_traits>
-#include <utility>
 #include <vector>
 
 #include "colonsim/nn/buffer.h"
@@ -29,17 +28,6 @@ constexpr int kBlockPositions = 128;
 template <typename V>
 void Grow(V& v, size_t n) {
   if (v.size() < n) v.resize(n);
-}
-
-// thread t's share [lo, hi) of n items
-inline std::pair<int, int> Split(int n, int t, int nt) {
-  return {static_cast<int>(int64_t(n) * t / nt), static_cast<int>(int64_t(n) * (t + 1) / nt)};
-}
-// the same in whole 16-column units (aligned, vector-friendly column blocks)
-inline std::pair<int, int> SplitCols(int n, int t, int nt) {
-  int units = (n + 15) / 16;
-  auto [u0, u1] = Split(units, t, nt);
-  return {std::min(n, u0 * 16), std::min(n, u1 * 16)};
 }
 
 // float nets on AVX-512 run the convs with the direct kernels (nn/kernels.h)

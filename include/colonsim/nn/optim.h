@@ -30,7 +30,7 @@ class Adam {
   // p -= lr * mhat / (sqrt(vhat) + eps) with mhat, vhat bias-corrected by the
   // step count, for g = grads * grad_scale (pass the clipping factor here to
   // save a pass); with zero_grads the grads are cleared as they are read (saves
-  // the next ZeroGrads). Split over num_threads.
+  // the next ZeroGrads). Shared out over num_threads in claimed chunks.
   void Step(float* params, float* grads, float lr, int num_threads = 1, float grad_scale = 1.0f,
             bool zero_grads = false);
 

@@ -59,7 +59,10 @@ class ThreadPool {
   }
 
  private:
-  static constexpr uint32_t kOpen = 1u << 31;  // in state_: workers may still join
+  // state_: the Run's generation in the high half, kOpen while workers may
+  // still join, the number that joined in the low bits. A worker joins only
+  // the generation it woke up for, so it never runs one Run's fn twice.
+  static constexpr uint64_t kOpen = 1u << 31;
   void RunRaw(void (*call)(void*, int), void* fn);
   void Work(int t);
 
@@ -68,7 +71,7 @@ class ThreadPool {
   void (*call_)(void*, int) = nullptr;
   void* fn_ = nullptr;
   std::atomic<uint32_t> generation_{0};  // one step per Run; workers wait on it
-  std::atomic<uint32_t> state_{0};       // kOpen | number of workers that joined
+  std::atomic<uint64_t> state_{0};
   std::atomic<uint32_t> finished_{0};    // joined workers that are done
   std::atomic<bool> stop_{false};
 };
