@@ -8,7 +8,7 @@ ppo:
   minibatch_size: 32            # (test)
   epochs: 2                     # (test)
   checkpoint_every_steps: 512   # env steps (test)
-  learner_threads: 1            # (test)
+  learner_threads: 2            # (test: the two-thread learner must be reproducible too)
 net:
   input_size: 64                # px (test)
 env:
