@@ -1,7 +1,9 @@
 // colonsim render --colon C1 --at 0.3 --size 1024 --out frame.png [--overlay]
+#include <algorithm>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "colonsim/app/commands.h"
 #include "colonsim/app/evaluation.h"
@@ -64,7 +66,11 @@ void AddRenderCommand(CLI::App& app) {
     const Image& small_img = small.Render(pose, arc);
     const vision::Lumen lumen = detector.Detect(small_img);
     if (a->overlay) {
-      WriteOverlayPng(a->out, img, lumen, 128, model.name + " at " + std::to_string(a->at).substr(0, 4));
+      char where[64];  // the fraction of the centreline the view is at
+      std::snprintf(where, sizeof where, " at %.2f", arc / std::max(1e-9, model.centerline.length_mm()));
+      const std::string title = model.name + where +
+                                (a->trajectory.empty() ? "" : " (step " + std::to_string(a->row) + ")");
+      WriteOverlayPng(a->out, img, lumen, 128, title);
     } else {
       cv::Mat rgb(img.height, img.width, CV_8UC3, const_cast<uint8_t*>(img.rgb.data())), bgr;
       cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
