@@ -97,7 +97,7 @@ void AddSeedsCommand(CLI::App& app) {
     }
     std::vector<std::string> runs;
     for (int k = 1; k <= a->seeds; ++k) runs.push_back((fs::path(a->out) / ("seed_" + std::to_string(k))).string());
-    PlotSeedCurves(runs, (fs::path(a->out) / "learning_curves.png").string());
+    PlotRunCurves(runs, "success", (fs::path(a->out) / "learning_curves.png").string());
     std::vector<metrics::TableEntry> entries;
     for (const auto& colon : colons) {
       const std::string name = fs::path(colon).stem().string();

@@ -1,4 +1,5 @@
 // colonsim train --config configs/dvc_c0.yaml --out runs/NAME [--resume | --from CKPT] [--seed S]
+// colonsim curves RUN... --out PNG [--metric success]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -55,22 +56,54 @@ void PlotLearningCurve(const std::string& run_dir) {
             "env steps (millions)", "");
 }
 
-void PlotSeedCurves(const std::vector<std::string>& run_dirs, const std::string& png_path) {
+// one curve metric of a row, by its CSV column name
+double CurveMetric(const rl::CurveRow& r, const std::string& metric) {
+  if (metric == "success") return r.success;
+  if (metric == "reward") return r.reward_norm;
+  if (metric == "progress") return r.progress;
+  if (metric == "perforations") return r.perforations;
+  if (metric == "episode_length") return r.episode_length;
+  if (metric == "entropy") return r.entropy;
+  throw Error("curves: unknown metric '" + metric +
+              "'; choose success, reward, progress, perforations, episode_length or entropy");
+}
+
+void PlotRunCurves(const std::vector<std::string>& run_dirs, const std::string& metric,
+                   const std::string& png_path) {
   constexpr int kWindow = 25;
   std::vector<Series> series;
   for (const auto& dir : run_dirs) {
     const fs::path csv = fs::path(dir) / "learning_curve.csv";
-    if (!fs::exists(csv)) continue;
-    std::string name = fs::path(dir).filename().string();
+    if (!fs::exists(csv))
+      throw Error("curves: " + csv.string() + " does not exist; give run folders of `colonsim train`");
+    std::string name = fs::path(dir).lexically_normal().filename().string();
+    if (name.empty()) name = fs::path(dir).lexically_normal().parent_path().filename().string();
     std::replace(name.begin(), name.end(), '_', ' ');  // seed_2 -> seed 2
     Series s{name, {}, {}};
-    for (const auto& r : rl::ReadCurve(csv.string())) s.x.push_back(r.steps / 1e6), s.y.push_back(r.success);
+    for (const auto& r : rl::ReadCurve(csv.string()))
+      s.x.push_back(r.steps / 1e6), s.y.push_back(CurveMetric(r, metric));
     s.y = TrailingMean(s.y, kWindow);
     series.push_back(std::move(s));
   }
-  if (series.empty()) return;
-  PlotLines(png_path, series, "success rate while training, per seed (trailing mean of " +
-            std::to_string(kWindow) + " rows)", "env steps (millions)", "");
+  PlotLines(png_path, series, metric + " while training (trailing mean of " + std::to_string(kWindow) + " rows)",
+            "env steps (millions)", "");
+}
+
+void AddCurvesCommand(CLI::App& app) {
+  struct Args {
+    std::vector<std::string> runs;
+    std::string metric = "success", out;
+  };
+  auto a = std::make_shared<Args>();
+  auto* c = app.add_subcommand("curves", "Draw one learning-curve metric of several runs on one chart");
+  c->add_option("runs", a->runs, "run folders of `colonsim train`")->required();
+  c->add_option("--metric", a->metric, "success | reward | progress | perforations | episode_length | entropy")
+      ->capture_default_str();
+  c->add_option("--out", a->out, "PNG file")->required();
+  c->callback([a] {
+    PlotRunCurves(a->runs, a->metric, a->out);
+    std::printf("curves: %s\n", a->out.c_str());
+  });
 }
 
 void AddTrainCommand(CLI::App& app) {

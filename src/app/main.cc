@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   colonsim::app::AddTeleopCommand(app);
   colonsim::app::AddTrainCommand(app);
   colonsim::app::AddSeedsCommand(app);
+  colonsim::app::AddCurvesCommand(app);
   colonsim::app::AddBenchCommand(app);
   try {
     app.parse(argc, argv);

@@ -1,6 +1,7 @@
 // `colonsim seeds` end to end on a tiny run: 2 seeds of 512 training steps,
 // each evaluated for 1 short episode on C0; the table over seeds; a rerun
-// reads the finished work back instead of redoing it.
+// reads the finished work back instead of redoing it; `colonsim curves` on
+// the seeds' runs.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -58,6 +59,16 @@ TEST_F(SeedsTest, TrainsEachSeedAndTablesThemOnceOnly) {
   EXPECT_NE(table.find("DVC (2 seeds)"), std::string::npos) << table;
   EXPECT_NE(table.find("C0"), std::string::npos) << table;
   EXPECT_GT(fs::file_size(run / "learning_curves.png"), 1000u);
+  // `colonsim curves` draws any metric of the runs; a folder without a curve is refused by name
+  const std::string curves = std::string(COLONSIM_BIN) + " curves " + (run / "seed_1").string() + " " +
+                             (run / "seed_2").string() + " --metric reward --out ";
+  ASSERT_EQ(std::system((curves + (dir_ / "reward.png").string()).c_str()), 0);
+  EXPECT_GT(fs::file_size(dir_ / "reward.png"), 1000u);
+  const std::string bad = std::string(COLONSIM_BIN) + " curves " + (run / "seed_9").string() + " --out " +
+                          (dir_ / "bad.png").string() + " > " + (dir_ / "bad.txt").string() + " 2>&1";
+  EXPECT_NE(std::system(bad.c_str()), 0);
+  EXPECT_NE(Slurp(dir_ / "bad.txt").find("seed_9/learning_curve.csv"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "bad.png"));
 
   // the same command again: nothing trained or evaluated anew, the same table
   const auto eval_time = fs::last_write_time(run / "seed_2" / "eval" / "C0" / "summary.json");

@@ -31,8 +31,12 @@ void AddTrainCommand(CLI::App& app);
 void AddSeedsCommand(CLI::App& app);
 // redraws <run>/learning_curve.png from its CSV
 void PlotLearningCurve(const std::string& run_dir);
-// the success rate of several runs (the seeds of one config) on one chart
-void PlotSeedCurves(const std::vector<std::string>& run_dirs, const std::string& png_path);
+// one metric of several runs' learning curves (seeds, a curriculum and its
+// branch) on one chart; throws colonsim::Error for a folder without a curve
+void PlotRunCurves(const std::vector<std::string>& run_dirs, const std::string& metric,
+                   const std::string& png_path);
+// curves: PlotRunCurves from the command line
+void AddCurvesCommand(CLI::App& app);
 // bench world | bench env
 void AddBenchCommand(CLI::App& app);
 
