@@ -56,7 +56,7 @@ void PlotLearningCurve(const std::string& run_dir) {
             "env steps (millions)", "");
 }
 
-// one curve metric of a row, by its CSV column name
+// one metric of a curve row, by its CSV column name (reward: reward_norm)
 double CurveMetric(const rl::CurveRow& r, const std::string& metric) {
   if (metric == "success") return r.success;
   if (metric == "reward") return r.reward_norm;
