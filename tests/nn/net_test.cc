@@ -5,9 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <random>
-#include <thread>
 
 #include "colonsim/common/config.h"
 #include "colonsim/common/error.h"
@@ -214,16 +212,11 @@ TEST(NnNetTest, TwoThreadGradientsAreTheSameEveryRun) {
     return std::vector<float>(net.grads(), net.grads() + net.buffer_size());
   };
   const std::vector<float> first = grads();
-  std::atomic<bool> stop{false};
-  std::thread busy([&] {
-    for (volatile uint64_t k = 0; !stop; k = k + 1) {
-      if (k % 4096 == 0) std::this_thread::yield();
-    }
-  });
   int differing_runs = 0;
-  for (int run = 0; run < 40; ++run) differing_runs += grads() != first;
-  stop = true;
-  busy.join();
+  {
+    test::BusyThread busy;
+    for (int run = 0; run < 40; ++run) differing_runs += grads() != first;
+  }
   EXPECT_EQ(differing_runs, 0);
 }
 

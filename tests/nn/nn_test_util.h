@@ -1,17 +1,40 @@
 // Shared pieces of the nn tests: random batches, a PPO-shaped loss with its
-// exact gradient, and a central-difference checker.
+// exact gradient, a central-difference checker, and a thread that keeps a
+// core busy.
 #ifndef COLONSIM_TESTS_NN_NN_TEST_UTIL_H_
 #define COLONSIM_TESTS_NN_NN_TEST_UTIL_H_
 
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <functional>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "colonsim/nn/net.h"
 
 namespace colonsim::nn::test {
+
+// ------------------------------- busy core ----------------------------------
+// Spins on a core for its lifetime, so the pool's worker often wakes after the
+// caller is done: the case a loaded machine makes common.
+class BusyThread {
+ public:
+  BusyThread()
+      : thread_([this] {
+          for (uint64_t k = 0; !stop_.load(std::memory_order_relaxed); ++k)
+            if (k % 4096 == 0) std::this_thread::yield();
+        }) {}
+  ~BusyThread() {
+    stop_ = true;
+    thread_.join();
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
 
 // ------------------------------ random batch --------------------------------
 // Owns the arrays a SeqBatch points to.

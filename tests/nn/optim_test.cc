@@ -4,11 +4,11 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <random>
-#include <thread>
 #include <vector>
+
+#include "nn_test_util.h"
 
 namespace colonsim::nn {
 namespace {
@@ -32,19 +32,13 @@ TEST(NnOptimTest, TwoThreadStepsAreTheOneThreadStepsWithABusyCore) {
   for (size_t i = 0; i < kN; ++i) p0[i] = normal(rng), g[i] = normal(rng);
   std::vector<float> p1 = p0, p2 = p0, g1 = g, g2 = g;
   Adam one(kN), two(kN);
-  std::atomic<bool> stop{false};
-  std::thread busy([&] {  // the worker often wakes after the caller is done
-    for (uint64_t k = 0; !stop.load(std::memory_order_relaxed); ++k)
-      if (k % 4096 == 0) std::this_thread::yield();
-  });
+  test::BusyThread busy;  // the worker often wakes after the caller is done
   int differing_steps = 0;
   for (int s = 0; s < 300; ++s) {
     one.Step(p1.data(), g1.data(), 1e-3f, 1, 0.5f);
     two.Step(p2.data(), g2.data(), 1e-3f, 2, 0.5f);
     differing_steps += p1 != p2;
   }
-  stop = true;
-  busy.join();
   EXPECT_EQ(differing_steps, 0);
   EXPECT_NE(p1, p0);
 }

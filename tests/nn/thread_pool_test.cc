@@ -6,19 +6,16 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <thread>
 #include <vector>
+
+#include "nn_test_util.h"
 
 namespace colonsim::nn {
 namespace {
 
 TEST(NnThreadPoolTest, EveryThreadRunsEachJobAtMostOnceAndEveryItemOnce) {
   ThreadPool pool(2);
-  std::atomic<bool> stop{false};
-  std::thread busy([&] {  // keeps a core busy, so workers wake late or miss jobs
-    for (uint64_t k = 0; !stop.load(std::memory_order_relaxed); ++k)
-      if (k % 4096 == 0) std::this_thread::yield();
-  });
+  test::BusyThread busy;  // the worker often wakes after the caller is done
   constexpr int kRuns = 4000, kItems = 16;
   int caller_calls = 0, repeated = 0, lost = 0, worker_runs = 0;
   for (int r = 0; r < kRuns; ++r) {
@@ -39,8 +36,6 @@ TEST(NnThreadPoolTest, EveryThreadRunsEachJobAtMostOnceAndEveryItemOnce) {
     worker_runs += calls[1].load();
     for (auto& d : done) lost += d.load() != 1;
   }
-  stop = true;
-  busy.join();
   EXPECT_EQ(caller_calls, kRuns);
   EXPECT_EQ(repeated, 0);
   EXPECT_EQ(lost, 0);
