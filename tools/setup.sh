@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   cmake g++ ninja-build pkg-config git
   libeigen3-dev libbullet-dev libosmesa6-dev mesa-common-dev
-  libopencv-dev libassimp-dev
+  libopencv-dev libassimp-dev libcgal-dev
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   # the teleop window's headless test: a virtual display, key presses, a screenshot

@@ -1,5 +1,6 @@
 // colonsim colons generate --out DIR [--seed S --complexity C --name N]
 // colonsim colons info FILE [--centerline CSV]
+// colonsim colons insufflate FILE --out DIR
 #include <cstdio>
 #include <iostream>
 
@@ -10,6 +11,25 @@
 #include "colonsim/geometry/stats.h"
 
 namespace colonsim::app {
+namespace {
+
+void PrintIntake(const geometry::IntakeReport& r) {
+  std::printf("input_vertices: %d\n", r.input_vertices);
+  std::printf("input_triangles: %d\n", r.input_triangles);
+  std::printf("welded_vertices: %d\n", r.welded_vertices);
+  std::printf("dropped_degenerate: %d\n", r.degenerate_dropped);
+  std::printf("dropped_duplicate: %d\n", r.duplicate_dropped);
+  std::printf("dropped_non_manifold: %d\n", r.non_manifold_dropped);
+  std::printf("reoriented: %d\n", r.reoriented);
+  std::printf("stitched_edges: %d\n", r.stitched_edges);
+  std::printf("holes_filled: %d\n", r.holes_filled);
+  std::printf("largest_hole_mm: %.1f\n", r.largest_hole_mm);
+  std::printf("components_dropped: %d (%d triangles)\n", r.components_dropped, r.component_triangles_dropped);
+  std::printf("simplified_from: %d\n", r.simplified_from);
+  std::printf("closed_after_repair: %s\n", r.closed ? "true" : "false");
+}
+
+}  // namespace
 
 void AddColonsCommand(CLI::App& app) {
   auto* colons = app.add_subcommand("colons", "Generate colon models or print their measures");
@@ -58,9 +78,11 @@ void AddColonsCommand(CLI::App& app) {
   i->add_option("--centerline", info->centerline, "centreline CSV (default <stem>_centerline.csv)");
   i->add_option("--plot", info->plot, "also draw the centreline, lumen and landmarks to this PNG");
   i->callback([info] {
-    const auto m = geometry::LoadNamedColon(info->path, info->centerline);
+    geometry::LoadReport report;
+    const auto m = geometry::LoadNamedColon(info->path, info->centerline, {}, &report);
     const auto s = geometry::ComputeStats(m);
     std::printf("name: %s\n", m.name.c_str());
+    PrintIntake(report.intake);
     std::printf("centerline_mm: %.1f\n", s.centerline_mm);
     std::printf("acute_bends: %d\n", s.acute_bends);
     std::printf("radius_median_mm: %.1f\n", s.radius_median_mm);
@@ -76,6 +98,24 @@ void AddColonsCommand(CLI::App& app) {
       PlotTrajectories(info->plot, m, {}, {}, title);
       std::printf("plot: %s\n", info->plot.c_str());
     }
+  });
+
+  struct InsufflateArgs {
+    std::string path, centerline, out;
+  };
+  auto ins = std::make_shared<InsufflateArgs>();
+  auto* n = colons->add_subcommand(
+      "insufflate", "Write a colon as colonsim takes it in (repaired and insufflated): mesh, centreline, landmarks");
+  n->add_option("path", ins->path, "mesh file (PLY, OBJ, STL, ...) or C0..C3")->required();
+  n->add_option("--centerline", ins->centerline, "centreline CSV (default <stem>_centerline.csv)");
+  n->add_option("--out", ins->out, "output folder (gets <name>.ply, <name>_centerline.csv, <name>_landmarks.csv)")
+      ->required();
+  n->callback([ins] {
+    geometry::LoadReport report;
+    const auto m = geometry::LoadNamedColon(ins->path, ins->centerline, {}, &report);
+    geometry::SaveColon(m, ins->out);
+    PrintIntake(report.intake);
+    std::printf("written: %s/%s.ply\n", ins->out.c_str(), m.name.c_str());
   });
 }
 

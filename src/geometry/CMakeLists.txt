@@ -1,3 +1,5 @@
-colonsim_add_module(geometry SOURCES colon.cc generator.cc io.cc stats.cc
+colonsim_add_module(geometry SOURCES colon.cc generator.cc io.cc stats.cc intake.cc cgal_repair.cc
                     DEPS colonsim_common Eigen3::Eigen)
-target_link_libraries(colonsim_geometry PRIVATE assimp::assimp)
+# CGAL (header-only, GMP and MPFR under it) serves the mesh repair alone
+find_package(CGAL REQUIRED)
+target_link_libraries(colonsim_geometry PRIVATE assimp::assimp CGAL::CGAL)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace colonsim::geometry {
 
@@ -97,17 +98,58 @@ double ColonModel::RestRadiusAt(double arc_mm) const {
   return (1 - f) * radius_profile_mm[i] + f * radius_profile_mm[j];
 }
 
+namespace {
+
+// a wall vertex belongs to the tube it bounds: where loops of the colon touch
+// (a collapsed CT colon), its nearest centreline point can lie on the other
+// loop. Such a vertex, far along the centreline from the median of its mesh
+// neighbours, is projected again near their place; repeated, so a cluster of
+// them is mended from its rim inwards.
+void ProjectOntoOwnLoop(const Mesh& mesh, const Centerline& c, std::vector<CenterlineProjection>* proj) {
+  constexpr double kJumpMm = 40.0;  // farther than any neighbour of the same tube lies
+  constexpr int kWindow = 30;       // segments searched around the neighbours' place
+  constexpr int kRounds = 8;
+  const size_t nv = mesh.vertices_mm.size();
+  std::vector<std::vector<int>> ring(nv);
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      ring[t[k]].push_back(t[(k + 1) % 3]);
+      ring[t[k]].push_back(t[(k + 2) % 3]);
+    }
+  std::vector<double> arcs;
+  for (int round = 0; round < kRounds; ++round) {
+    int moved = 0;
+    for (size_t v = 0; v < nv; ++v) {
+      if (ring[v].empty()) continue;
+      arcs.clear();
+      for (int u : ring[v]) arcs.push_back((*proj)[u].arc_mm);
+      std::nth_element(arcs.begin(), arcs.begin() + arcs.size() / 2, arcs.end());
+      const double median = arcs[arcs.size() / 2];
+      if (std::abs((*proj)[v].arc_mm - median) <= kJumpMm) continue;
+      const int hint = c.ProjectNear(c.PointAt(median), 0, static_cast<int>(c.points_mm().size())).segment;
+      const CenterlineProjection near = c.ProjectNear(mesh.vertices_mm[v].cast<double>(), hint, kWindow);
+      if (std::abs(near.arc_mm - (*proj)[v].arc_mm) < 1e-9) continue;
+      (*proj)[v] = near;
+      ++moved;
+    }
+    if (moved == 0) break;
+  }
+}
+
+}  // namespace
+
 void FinalizeColon(ColonModel& model) {
   const auto& c = model.centerline;
   const size_t nv = model.mesh.vertices_mm.size();
   model.vertex_arc_mm.assign(nv, 0.f);
   model.vertex_radius_mm.assign(nv, 0.f);
   // exhaustive projection: ~10k vertices x ~1.4k segments, tens of ms, once
+  std::vector<CenterlineProjection> proj(nv);
+  for (size_t v = 0; v < nv; ++v) proj[v] = c.Project(model.mesh.vertices_mm[v].cast<double>());
+  ProjectOntoOwnLoop(model.mesh, c, &proj);
   for (size_t v = 0; v < nv; ++v) {
-    const Eigen::Vector3d p = model.mesh.vertices_mm[v].cast<double>();
-    CenterlineProjection pr = c.Project(p);
-    model.vertex_arc_mm[v] = static_cast<float>(pr.arc_mm);
-    model.vertex_radius_mm[v] = static_cast<float>(pr.distance_mm);
+    model.vertex_arc_mm[v] = static_cast<float>(proj[v].arc_mm);
+    model.vertex_radius_mm[v] = static_cast<float>(proj[v].distance_mm);
   }
 
   // rest radius profile: the 20th percentile of vertex radii within +-4 mm of

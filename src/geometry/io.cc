@@ -26,12 +26,48 @@ std::string Fmt(double v) {
   return buf;
 }
 
+// a PLY whose header is cut or whose counts the file cannot hold is refused
+// here: assimp's PLY reader can spin on such a header
+void CheckPlyHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[4] = {};
+  in.read(magic, 4);
+  if (in.gcount() < 4 || std::string(magic, 3) != "ply") return;
+  const auto size = fs::file_size(path);
+  in.seekg(0);
+  std::string line;
+  size_t header_bytes = 0, elements = 0;
+  bool ended = false;
+  while (!ended && header_bytes < (1u << 16) && std::getline(in, line)) {
+    header_bytes += line.size() + 1;
+    std::istringstream words(line);
+    std::string word, name;
+    words >> word;
+    if (word == "end_header") ended = true;
+    if (word != "element") continue;
+    long long count = -1;
+    words >> name >> count;
+    if (!words || count < 0)
+      throw Error("colon mesh " + path + ": PLY header line '" + line + "' is not 'element NAME COUNT' (is the file cut?)");
+    elements += static_cast<size_t>(count);
+  }
+  if (!ended)
+    throw Error("colon mesh " + path + ": its PLY header has no end_header (the file is cut or not a PLY)");
+  // every element takes at least one byte (binary) or two (ASCII "0\n")
+  if (elements > size - std::min<size_t>(size, header_bytes))
+    throw Error("colon mesh " + path + ": its PLY header declares " + std::to_string(elements) +
+                " elements but only " + std::to_string(size - std::min<size_t>(size, header_bytes)) +
+                " bytes follow it (the file is cut)");
+}
+
 Mesh LoadMesh(const std::string& path) {
   if (!fs::exists(path)) throw Error("colon mesh " + path + ": no such file (check the path, or run `colonsim colons generate`)");
+  if (fs::is_directory(path)) throw Error("colon mesh " + path + ": is a folder, not a mesh file");
+  CheckPlyHeader(path);
   Assimp::Importer importer;
-  // join identical vertices so STL-like soups become a connected surface
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  // no vertex joining here: intake welds by position alone (assimp keeps an
+  // STL's per-face normals apart, so its joining leaves a soup)
+  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_SortByPType);
   if (!scene || !scene->mRootNode)
     throw Error("colon mesh " + path + ": cannot read it (" + importer.GetErrorString() +
                 "); any format assimp reads works: PLY, OBJ, STL, ...");
@@ -156,7 +192,8 @@ Centerline LoadCenterlineCsv(const std::string& path) {
   return c;
 }
 
-ColonModel LoadColon(const std::string& mesh_path, const std::string& centerline_path) {
+ColonModel LoadColon(const std::string& mesh_path, const std::string& centerline_path, const LoadOptions& options,
+                     LoadReport* report) {
   ColonModel model;
   model.name = Stem(mesh_path);
   model.source_path = mesh_path;
@@ -166,10 +203,13 @@ ColonModel LoadColon(const std::string& mesh_path, const std::string& centerline
     throw Error("colon " + mesh_path + ": no centreline found at " + cl +
                 " (give one with --centerline FILE.csv: x_mm,y_mm,z_mm per row, rectum first)");
   model.centerline = LoadCenterlineCsv(cl);
+  LoadReport done;
+  done.intake = RepairMesh(model.mesh, model.centerline.length_mm(), options.intake, mesh_path);
   const std::string lm = Beside(mesh_path, "_landmarks.csv");
   if (fs::exists(lm)) model.landmarks = LoadLandmarksCsv(lm);
   CheckCenterlineInside(model, cl);
   FinalizeColon(model);
+  if (report) *report = done;
   return model;
 }
 
@@ -182,8 +222,9 @@ std::string ResolveColonPath(const std::string& name_or_path) {
   return name_or_path;
 }
 
-ColonModel LoadNamedColon(const std::string& name_or_path, const std::string& centerline_path) {
-  ColonModel m = LoadColon(ResolveColonPath(name_or_path), centerline_path);
+ColonModel LoadNamedColon(const std::string& name_or_path, const std::string& centerline_path,
+                          const LoadOptions& options, LoadReport* report) {
+  ColonModel m = LoadColon(ResolveColonPath(name_or_path), centerline_path, options, report);
   if (name_or_path.size() == 2 && name_or_path[0] == 'C') m.name = name_or_path;
   return m;
 }

@@ -45,16 +45,56 @@ TEST_F(IoTest, SaveThenLoadRoundTrips) {
   EXPECT_TRUE(IsClosed(back.mesh));
 }
 
+std::string RealColon(const std::string& file) { return std::string(COLONSIM_ROOT) + "/../shared/data/" + file; }
+
 TEST_F(IoTest, LoadsTheRealCtColon) {
-  const std::string ct = std::string(COLONSIM_ROOT) + "/../shared/data/ct00090.ply";
+  const std::string ct = RealColon("ct00090.ply");
   if (!fs::exists(ct)) GTEST_SKIP() << "no " << ct;
-  const ColonModel m = LoadColon(ct);
+  LoadReport report;
+  const ColonModel m = LoadColon(ct, "", {}, &report);
   const ColonStats s = ComputeStats(m);
   EXPECT_EQ(s.triangles, 20000);
   EXPECT_TRUE(s.closed);
-  EXPECT_NEAR(s.centerline_mm, 1392, 2);
-  EXPECT_NEAR(s.radius_median_mm, 14.6, 1.0);
-  EXPECT_EQ(s.acute_bends, 6);  // as measured by the data's authors' window
+  EXPECT_EQ(report.intake.welded_vertices + report.intake.holes_filled + report.intake.reoriented, 0);
+  // the data's README: 1229 mm, 4 acute bends
+  EXPECT_NEAR(s.centerline_mm, 1229, 1);
+  EXPECT_EQ(s.acute_bends, 4);
+  EXPECT_EQ(m.landmarks.size(), 8u);
+}
+
+TEST_F(IoTest, RepairsTheStlSoupIntoOneClosedWall) {
+  const std::string ct = RealColon("ct00060.stl");
+  if (!fs::exists(ct)) GTEST_SKIP() << "no " << ct;
+  LoadReport report;
+  const ColonModel m = LoadColon(ct, "", {}, &report);
+  const IntakeReport& r = report.intake;
+  EXPECT_EQ(r.input_triangles, 191194);
+  EXPECT_EQ(r.input_vertices, 3 * 191194);
+  EXPECT_GT(r.welded_vertices, 470000);  // a soup: ~6 copies of every vertex
+  EXPECT_GE(r.holes_filled, 10);         // the seams between the segments
+  EXPECT_LT(r.largest_hole_mm, 30);
+  EXPECT_TRUE(r.closed);
+  EXPECT_TRUE(IsClosed(m.mesh));
+  // simplified to the density of C0-C3
+  EXPECT_LE(r.triangles, IntakeConfig().max_triangles_per_mm * m.centerline.length_mm() * 1.01);
+  EXPECT_GT(r.triangles, 15000);
+}
+
+TEST_F(IoTest, RefusesACutPlyHeaderAtOnce) {
+  // the first 100 bytes of a valid ASCII PLY: the header ends inside `element vertex`
+  const ColonModel m = GenerateColon(NamedColonParams(0), "C0");
+  SaveColon(m, dir_.string());
+  std::string text;
+  {
+    std::ifstream in(Path("C0.ply"));
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  for (size_t cut : {100, 180, 400}) {
+    Write("cut.ply", text.substr(0, cut));
+    fs::copy_file(Path("C0_centerline.csv"), Path("cut_centerline.csv"), fs::copy_options::overwrite_existing);
+    const std::string what = ErrorOf([&] { LoadColon(Path("cut.ply")); });
+    EXPECT_NE(what.find("cut.ply"), std::string::npos) << cut << ": " << what;
+  }
 }
 
 TEST_F(IoTest, BadInputNamesFileAndProblem) {

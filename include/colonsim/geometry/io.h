@@ -6,16 +6,31 @@
 #include <string>
 
 #include "colonsim/geometry/colon.h"
+#include "colonsim/geometry/intake.h"
 
 namespace colonsim::geometry {
 
+// how a colon is taken in: mesh repair, then insufflation
+struct LoadOptions {
+  IntakeConfig intake;
+  bool operator==(const LoadOptions&) const = default;
+};
+
+// what loading did to the mesh
+struct LoadReport {
+  IntakeReport intake;
+};
+
 // loads a mesh and its centreline (default: <stem>_centerline.csv beside the
-// mesh) and landmarks (<stem>_landmarks.csv, optional); validates everything
-// and throws colonsim::Error naming the file and the problem
-ColonModel LoadColon(const std::string& mesh_path, const std::string& centerline_path = "");
+// mesh) and landmarks (<stem>_landmarks.csv, optional), repairs the mesh
+// (intake.h); validates everything and throws colonsim::Error naming the file
+// and the problem; `report` (may be null) receives what was done
+ColonModel LoadColon(const std::string& mesh_path, const std::string& centerline_path = "",
+                     const LoadOptions& options = {}, LoadReport* report = nullptr);
 
 // "C0".."C3" -> assets/colons/C<k>.ply; anything else is taken as a path
-ColonModel LoadNamedColon(const std::string& name_or_path, const std::string& centerline_path = "");
+ColonModel LoadNamedColon(const std::string& name_or_path, const std::string& centerline_path = "",
+                          const LoadOptions& options = {}, LoadReport* report = nullptr);
 // the mesh path a colon name resolves to
 std::string ResolveColonPath(const std::string& name_or_path);
 
