@@ -33,5 +33,4 @@ wall:
 guard:
   perforation_mm: 30             # mm, wall displacement that is a perforation (paper: > 3 cm)
   hysteresis_mm: 5               # mm, an event ends below perforation_mm - this (ours)
-  beyond_rest_mm: 45             # mm, a cap centre this far past the rest wall is through it (ours)
   max_node_displacement_mm: 60   # mm, safety clamp of node displacement (ours)

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include "colonsim/geometry/surface_index.h"
+
 namespace colonsim::geometry {
 
 //------------------------------------ centreline ------------------------------------
@@ -178,6 +180,7 @@ void FinalizeColon(ColonModel& model) {
   // fill leading gaps from the first value found
   for (int b = bins - 1; b > 0; --b)
     if (model.radius_profile_mm[b - 1] == 0.f) model.radius_profile_mm[b - 1] = model.radius_profile_mm[b];
+  model.surface_index = std::make_shared<const SurfaceIndex>(model.mesh);
 }
 
 }  // namespace colonsim::geometry

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "colonsim/geometry/surface_index.h"
 #include "world_impl.h"
 
 namespace colonsim::physics {
@@ -37,6 +38,8 @@ void World::Impl::ReservePatchCapacity() {
   old_patch_nodes.reserve(max_patch_nodes);
   dynamic_local.reserve(max_patch_nodes);
   patch_triangles.reserve(max_patch_triangles);
+  patch_triangle_ids.reserve(max_patch_triangles);
+  in_patch.assign(model.mesh.triangles.size(), 0);
   contact_candidates.reserve(max_patch_triangles);
   relaxing.reserve(n);
 }
@@ -120,11 +123,18 @@ void World::Impl::BuildPatch(double center_arc) {
   relaxing.resize(kept);
   patch_center_arc = center_arc;
   RefillPatchBody();
-  // triangles for the guard's crossing test
+  // triangles for contact and for the inside test
+  for (int t : patch_triangle_ids) in_patch[t] = 0;
   patch_triangles.clear();
-  for (const auto& t : model.mesh.triangles) {
-    if (local[t[0]] >= 0 && local[t[1]] >= 0 && local[t[2]] >= 0)
+  patch_triangle_ids.clear();
+  const auto& tris = model.mesh.triangles;
+  for (int i = 0; i < static_cast<int>(tris.size()); ++i) {
+    const Eigen::Vector3i& t = tris[i];
+    if (local[t[0]] >= 0 && local[t[1]] >= 0 && local[t[2]] >= 0) {
       patch_triangles.emplace_back(local[t[0]], local[t[1]], local[t[2]]);
+      patch_triangle_ids.push_back(i);
+      in_patch[i] = 1;
+    }
   }
 }
 
@@ -213,43 +223,31 @@ void World::Impl::ApplyRestSprings(double h) {
   }
 }
 
-namespace {
-
-// Moller-Trumbore for a segment: true if it crosses the triangle's interior
-bool SegmentCrosses(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                    const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                    const Eigen::Vector3d& c) {
-  const Eigen::Vector3d e1 = b - a, e2 = c - a;
-  const Eigen::Vector3d p = d.cross(e2);
-  const double det = e1.dot(p);
-  if (std::abs(det) < 1e-12) return false;
-  const double inv = 1.0 / det;
-  const Eigen::Vector3d t0 = o - a;
-  const double u = t0.dot(p) * inv;
-  if (u < 0 || u > 1) return false;
-  const Eigen::Vector3d q = t0.cross(e1);
-  const double v = d.dot(q) * inv;
-  if (v < 0 || u + v > 1) return false;
-  const double t = e2.dot(q) * inv;
-  return t >= 0 && t <= 1;
-}
-
-}  // namespace
-
-bool World::Impl::CrossesWallOddly(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const {
-  const Eigen::Vector3d mid = 0.5 * (from + to), dir = to - from;
-  // a triangle can only cross if one of its corners is near the segment
-  const double reach = 0.5 * dir.norm() + 30.0;
-  const double reach2 = reach * reach;
-  int crossings = 0;
-  for (const auto& t : patch_triangles) {
-    const btVector3& a = patch->m_nodes[t[0]].m_x;
-    if ((ToEigen(a) - mid).squaredNorm() > reach2) continue;
-    if (SegmentCrosses(from, dir, ToEigen(a), ToEigen(patch->m_nodes[t[1]].m_x),
-                       ToEigen(patch->m_nodes[t[2]].m_x)))
-      ++crossings;
+bool World::Impl::InsideWall(const Eigen::Vector3d& p_in) const {
+  const geometry::SurfaceIndex& index = *model.surface_index;
+  auto skip = [this](int triangle) { return in_patch[triangle] != 0; };
+  int votes = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    d[axis] = 1;
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    int crossings = index.Crossings(axis, p_in, surface, skip);
+    const Eigen::Vector3d p = geometry::SurfaceIndex::RayOrigin(axis, p_in);
+    for (int t : patch_triangle_ids) {
+      const Eigen::Vector3i& tri = model.mesh.triangles[t];
+      const Eigen::Vector3f& a = surface[tri[0]];
+      const Eigen::Vector3f& b = surface[tri[1]];
+      const Eigen::Vector3f& c = surface[tri[2]];
+      // the ray runs along `axis` through (p_u, p_v): a cheap reject first
+      if (std::max({a[u], b[u], c[u]}) < p[u] || std::min({a[u], b[u], c[u]}) > p[u] ||
+          std::max({a[v], b[v], c[v]}) < p[v] || std::min({a[v], b[v], c[v]}) > p[v] ||
+          std::max({a[axis], b[axis], c[axis]}) < p[axis])
+        continue;
+      crossings += geometry::RayHitsTriangle(p, d, a.cast<double>(), b.cast<double>(), c.cast<double>(), true);
+    }
+    votes += crossings % 2;
   }
-  return crossings % 2 == 1;
+  return votes >= 2;
 }
 
 }  // namespace colonsim::physics

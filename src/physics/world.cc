@@ -209,37 +209,42 @@ bool World::Impl::GuardLumen() {
     Recover(safe);
     return true;
   }
-  const auto& cl = model.centerline;
-  const geometry::CenterlineProjection pc = cl.ProjectNear(s.center, hint_segment, kProjectWindow);
+  const geometry::CenterlineProjection pc = model.centerline.ProjectNear(s.center, hint_segment, kProjectWindow);
   hint_segment = pc.segment;
-  const Eigen::Vector3d u = s.Forward();
-  bool outside = false;
-  for (double t : {-half_segment_mm, 0.0, half_segment_mm}) {
-    const Eigen::Vector3d p = s.center + t * u;
-    const geometry::CenterlineProjection pr =
-        t == 0.0 ? pc : cl.ProjectNear(p, hint_segment, kProjectWindow);
-    // far past the rest wall, or on the far side of the deformed wall
-    if (pr.distance_mm > model.RestRadiusAt(pr.arc_mm) + cfg.guard.beyond_rest_mm ||
-        CrossesWallOddly(pr.point_mm, p)) {
-      outside = true;
-      break;
-    }
+  // an escape: the centre or the front cap's centre (the camera is in front
+  // of it) on the far side of the deformed wall, whatever loop of the colon
+  // lies there. Undone at once, so no step ends outside.
+  if (!InsideWall(s.center) || !InsideWall(s.center + half_segment_mm * s.Forward())) {
+    ++wall_state.escapes;
+    ReturnInside(s);
+    return true;
   }
   // wedged: the wall is past the perforation limit and the capsule's centre
   // lies beyond the rest wall, inside a tent of its own making; the tent's
   // neck then squeezes it deeper and it tumbles there, so a perforation
   // event starts with the capsule put back in the lumen
-  if (!outside && MaxDisplacement() > cfg.guard.perforation_mm &&
-      pc.distance_mm > model.RestRadiusAt(pc.arc_mm)) {
-    outside = true;
+  if (MaxDisplacement() > cfg.guard.perforation_mm && pc.distance_mm > model.RestRadiusAt(pc.arc_mm)) {
+    Recover(s);
+    return true;
   }
-  if (!outside) {
-    if (MaxDisplacement() <= cfg.guard.perforation_mm && pc.distance_mm <= model.RestRadiusAt(pc.arc_mm))
-      safe_segment = pc.segment;
-    return false;
-  }
+  if (MaxDisplacement() <= cfg.guard.perforation_mm && pc.distance_mm <= model.RestRadiusAt(pc.arc_mm))
+    safe_segment = pc.segment;
+  inside_center = s.center;
+  inside_orientation = s.orientation;
+  return false;
+}
+
+void World::Impl::ReturnInside(const CapsuleState& s) {
+  WriteCapsule(inside_center, inside_orientation);
+  lead_mm.setZero();
+  lead_rad.setZero();
+  for (int l : dynamic_local) patch->m_nodes[l].m_v.setZero();
+  ResolveContacts(false);
+  SyncFromPatch();
+  const CapsuleState back = ReadCapsule();
+  if (InsideWall(back.center) && InsideWall(back.center + half_segment_mm * back.Forward())) return;
+  // the wall moved across that place too: back onto the centreline
   Recover(s);
-  return true;
 }
 
 double World::Impl::MaxDisplacement() const {
@@ -282,7 +287,7 @@ void World::Impl::Recover(const CapsuleState& s) {
   SyncFromPatch();
 }
 
-void World::Impl::MeasureWall(bool through_wall) {
+void World::Impl::MeasureWall(bool recovered) {
   double best2 = -1;
   int at = -1;
   auto consider = [&](int g) {
@@ -295,7 +300,7 @@ void World::Impl::MeasureWall(bool through_wall) {
   for (int l : dynamic_local) consider(patch_nodes[l]);
   for (int g : relaxing) consider(g);
   WallState& w = wall_state;
-  w.recovered_this_step = through_wall;
+  w.recovered_this_step = recovered;
   if (at < 0) {
     w.max_displacement_mm = 0;
     w.max_at_mm = wall.rest_mm[0];
@@ -307,11 +312,10 @@ void World::Impl::MeasureWall(bool through_wall) {
   }
   const GuardSpec& g = cfg.guard;
   const bool above = w.max_displacement_mm > g.perforation_mm;
-  if (!w.perforating && (above || through_wall)) {
+  if (!w.perforating && above) {
     w.perforating = true;
     ++w.perforations;
-  } else if (w.perforating && !through_wall &&
-             w.max_displacement_mm < g.perforation_mm - g.hysteresis_mm) {
+  } else if (w.perforating && w.max_displacement_mm < g.perforation_mm - g.hysteresis_mm) {
     w.perforating = false;
   }
 }
@@ -371,6 +375,8 @@ void World::Reset(const geometry::Pose& tip) {
   w.MeasureWall(false);
   w.wall_state.perforations = 0;
   w.wall_state.perforating = false;
+  w.inside_center = center;
+  w.inside_orientation = q;
 }
 
 void World::Step(const TipCommand& cmd, double dt_s) {
@@ -397,8 +403,8 @@ void World::Step(const TipCommand& cmd, double dt_s) {
     }
   }
   w.RelaxKinematic(dt_s);
-  const bool through = w.GuardLumen();
-  w.MeasureWall(through);
+  const bool recovered = w.GuardLumen();
+  w.MeasureWall(recovered);
   // keep the patch centred on the capsule
   const CapsuleState s = w.ReadCapsule();
   const geometry::CenterlineProjection pc =

@@ -55,7 +55,6 @@ WorldConfig FromConfig(const Config& config) {
   GuardSpec& gu = w.guard;
   gu.perforation_mm = g.GetDouble("perforation_mm", gu.perforation_mm, 1, 200);
   gu.hysteresis_mm = g.GetDouble("hysteresis_mm", gu.hysteresis_mm, 0, 100);
-  gu.beyond_rest_mm = g.GetDouble("beyond_rest_mm", gu.beyond_rest_mm, 1, 500);
   gu.max_node_displacement_mm =
       g.GetDouble("max_node_displacement_mm", gu.max_node_displacement_mm, 1, 1000);
   Validate(w);

@@ -61,17 +61,20 @@ struct World::Impl {
   // pushes dynamic nodes out of the capsule and hands their momentum change to
   // it; `transfer` false only moves nodes (placement)
   void ResolveContacts(bool transfer);
-  // does the segment from -> to cross the deformed patch surface an odd number of times
-  bool CrossesWallOddly(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const;
+  // is p inside the deformed wall: ray parity, the patch's triangles where
+  // they are now, every other triangle through the colon's surface index
+  bool InsideWall(const Eigen::Vector3d& p) const;
 
   // ---------------------------------- stepping -------------------------------
   // the magnetic pull on the capsule for one substep of h seconds
   void ApplyDrive(const TipCommand& cmd, double h);
   void RelaxKinematic(double dt);
-  // lumen guard; true if the capsule was outside and was put back
+  // lumen guard; true if the capsule was outside (or wedged) and was put back
   bool GuardLumen();
+  // an escape undone: the capsule back where it was last inside, at rest
+  void ReturnInside(const CapsuleState& s);
   void Recover(const CapsuleState& s);
-  void MeasureWall(bool through_wall);
+  void MeasureWall(bool recovered);
   // largest node displacement from rest, patch and relaxing nodes
   double MaxDisplacement() const;
 
@@ -103,6 +106,8 @@ struct World::Impl {
   std::vector<int> patch_nodes;      // global index of each patch node
   std::vector<int> dynamic_local;    // patch-local indices of dynamic nodes
   std::vector<Eigen::Vector3i> patch_triangles;  // patch-local indices
+  std::vector<int> patch_triangle_ids;           // their mesh triangle indices
+  std::vector<unsigned char> in_patch;           // per mesh triangle
   double patch_center_arc = 0;
   long rebuilds = 0;
   std::vector<int> contact_candidates;  // scratch of ResolveContacts
@@ -123,6 +128,9 @@ struct World::Impl {
   // projection can slide onto a neighbouring loop of the colon (the
   // sigmoid lies next to the rectum), which would put it back far behind.
   int safe_segment = 0;
+  // the capsule at the end of the last step that left it inside the wall
+  Eigen::Vector3d inside_center = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond inside_orientation = Eigen::Quaterniond::Identity();
   WallState wall_state;
   double time_s = 0;
 };

@@ -81,9 +81,8 @@ TEST(WorldTest, PushingAtTheBoundPerforatesOnce) {
   EXPECT_LT(full.final_mm, 1.0);
 }
 
-TEST(WorldTest, RecoveryStaysOnTheLoopTheCapsuleWasIn) {
-  // a hairpin: two parallel legs 50 mm apart, their walls 10 mm apart; the
-  // capsule pushes from the second leg towards the first until it perforates
+// a hairpin: two parallel legs 50 mm apart, their walls 10 mm apart
+geometry::ColonModel Hairpin() {
   std::vector<Eigen::Vector3d> path;
   for (int x = 0; x <= 300; x += 4) path.emplace_back(x, 0, 0);
   for (int k = 1; k < 24; ++k) {
@@ -91,7 +90,14 @@ TEST(WorldTest, RecoveryStaysOnTheLoopTheCapsuleWasIn) {
     path.emplace_back(300 + 25 * std::cos(a), 25 + 25 * std::sin(a), 0);
   }
   for (int x = 300; x >= 0; x -= 4) path.emplace_back(x, 50, 0);
-  const geometry::ColonModel hairpin = testing::Tube(path, 20);
+  return testing::Tube(path, 20);
+}
+
+TEST(WorldTest, PushingTowardsANeighbouringLoopNeverEntersIt) {
+  // the capsule pushes from the second leg towards the first at full force;
+  // the first leg's wall is far along the centreline (not simulated with
+  // the capsule's patch), yet no step ends with the capsule in it
+  const geometry::ColonModel hairpin = Hairpin();
   World w(hairpin, WorldConfig{});
   geometry::Pose p;
   p.orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitY());
@@ -99,17 +105,39 @@ TEST(WorldTest, RecoveryStaysOnTheLoopTheCapsuleWasIn) {
   w.Reset(p);
   TipCommand push;
   push.insertion_mm_s = 20;
-  int recoveries = 0;
-  for (int i = 0; i < 150 && recoveries == 0; ++i) {
+  for (int i = 0; i < 150; ++i) {
     w.Step(push, kDt);
-    recoveries += w.wall().recovered_this_step;
+    const Eigen::Vector3d c = w.capsule_center_mm();
+    ASSERT_GT(c.y(), 25.0) << "step " << i << ": in the first leg at " << c.transpose();
+    ASSERT_TRUE(testing::InsideSurface(hairpin.mesh, w.surface_vertices_mm(), c)) << "step " << i;
+    ASSERT_NEAR(c.x(), 200.0, 30.0) << "step " << i;
   }
-  ASSERT_GT(w.wall().perforations, 0);
-  ASSERT_GT(recoveries, 0);
-  // back in the second leg near where it pushed, not in the first
-  const Eigen::Vector3d c = w.capsule_center_mm();
-  EXPECT_NEAR(c.y(), 50.0, 10.0) << c.transpose();
-  EXPECT_NEAR(c.x(), 200.0, 30.0) << c.transpose();
+  // it got there: the front met the first leg and was held back there
+  EXPECT_GT(w.wall().escapes, 0);
+}
+
+TEST(WorldTest, AnEscapeAtSpeedThroughAThinWallIsUndoneAtOnce) {
+  // a narrow tube, the drive ten times its bound, ramming the wall at 300 mm/s
+  const geometry::ColonModel tube = testing::StraightTube(400, 12);
+  WorldConfig c;
+  c.drive.max_force_n = 10;
+  c.drive.max_torque_n_mm = 200;
+  World w(tube, c);
+  geometry::Pose p;
+  p.orientation = Eigen::Quaterniond::FromTwoVectors(
+      Eigen::Vector3d::UnitZ(), Eigen::Vector3d(1, 1, 0).normalized());
+  p.position_mm = Eigen::Vector3d(200, 6, 0);
+  w.Reset(p);
+  TipCommand ram;
+  ram.insertion_mm_s = 300;
+  ram.yaw_rad_s = 2;
+  for (int i = 0; i < 200; ++i) {
+    w.Step(ram, kDt);
+    const Eigen::Vector3d center = w.capsule_center_mm();
+    const Eigen::Vector3d front = center + 11.0 * w.tip().Forward();
+    ASSERT_TRUE(testing::InsideSurface(tube.mesh, w.surface_vertices_mm(), center)) << "step " << i;
+    ASSERT_TRUE(testing::InsideSurface(tube.mesh, w.surface_vertices_mm(), front)) << "step " << i;
+  }
 }
 
 TEST(WorldTest, NoCommandKeepsTipAndWallAtRest) {
@@ -281,7 +309,7 @@ void LongRandomRun(const geometry::ColonModel& model, int steps) {
   World w(model, WorldConfig{});
   w.Reset(testing::PoseAtArc(model, 60));
   uint64_t rng = 12345;
-  int outside_without_recovery = 0, recoveries = 0;
+  int outside = 0;
   for (int i = 0; i < steps; ++i) {
     w.Step(RandomCommand(rng), kDt);
     const geometry::Pose t = w.tip();
@@ -289,17 +317,11 @@ void LongRandomRun(const geometry::ColonModel& model, int steps) {
     ASSERT_TRUE(t.orientation.coeffs().allFinite()) << "step " << i;
     ASSERT_TRUE(std::isfinite(w.wall().max_displacement_mm)) << "step " << i;
     ASSERT_LE(w.wall().max_displacement_mm, w.config().guard.max_node_displacement_mm + 1e-6);
-    recoveries += w.wall().recovered_this_step;
-    if (i % 10 == 0 || w.wall().recovered_this_step) {
-      const bool inside = testing::InsideSurface(model.mesh, w.surface_vertices_mm(),
-                                                 w.capsule_center_mm());
-      if (!inside && !w.wall().recovered_this_step) ++outside_without_recovery;
-      if (w.wall().recovered_this_step) EXPECT_TRUE(inside) << "recovered outside, step " << i;
-    }
+    if (i % 5 == 0 || w.wall().recovered_this_step)
+      outside += !testing::InsideSurface(model.mesh, w.surface_vertices_mm(), w.capsule_center_mm());
   }
-  EXPECT_EQ(outside_without_recovery, 0);
-  // a recovery always comes with a counted perforation
-  EXPECT_GE(w.wall().perforations, recoveries > 0 ? 1 : 0);
+  EXPECT_EQ(outside, 0);
+  EXPECT_EQ(w.wall().escapes, 0);
   for (const auto& v : w.surface_vertices_mm()) ASSERT_TRUE(v.allFinite());
   // still: the wall settles (where the capsule lies in a bend it may stay
   // pressed), away from the capsule it is back at rest: no drift

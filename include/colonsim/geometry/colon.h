@@ -6,10 +6,13 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace colonsim::geometry {
+
+class SurfaceIndex;  // surface_index.h
 
 // a triangle surface; outward normals (counter-clockwise seen from outside)
 struct Mesh {
@@ -84,13 +87,16 @@ struct ColonModel {
   // free lumen there (folds count as narrowings)
   static constexpr double kProfileStepMm = 2.0;
   std::vector<float> radius_profile_mm;
+  // inside tests against the wall (rest or deformed), shared by every world
+  std::shared_ptr<const SurfaceIndex> surface_index;
 
   // O(1) lookup of the rest radius profile (linear interpolation, clamped)
   double RestRadiusAt(double arc_mm) const;
 };
 
-// fills the per-vertex fields and the radius profile; call after building or
-// loading a model (LoadColon and GenerateColon do)
+// fills the per-vertex fields, the radius profile and the surface index; call
+// after building, loading or changing a model's mesh (LoadColon and
+// GenerateColon do)
 void FinalizeColon(ColonModel& model);
 
 }  // namespace colonsim::geometry

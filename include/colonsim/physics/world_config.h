@@ -33,7 +33,6 @@
 //   guard:
 //     perforation_mm: 30             # mm (paper: perforation > 3 cm)
 //     hysteresis_mm: 5               # mm, distinct events (ours)
-//     beyond_rest_mm: 45             # mm, capsule axis past the rest wall = through (ours)
 //     max_node_displacement_mm: 60   # mm, safety clamp (ours)
 #ifndef COLONSIM_PHYSICS_WORLD_CONFIG_H_
 #define COLONSIM_PHYSICS_WORLD_CONFIG_H_

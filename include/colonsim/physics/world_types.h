@@ -63,7 +63,6 @@ struct WallSpec {
 struct GuardSpec {
   double perforation_mm = 30;          // displacement that counts as a perforation
   double hysteresis_mm = 5;            // an event ends below perforation_mm - hysteresis_mm
-  double beyond_rest_mm = 45;          // capsule axis this far past the rest wall = through the wall
   double max_node_displacement_mm = 60;  // nodes are clamped here (safety, never reached at the force bound)
 };
 
@@ -87,8 +86,10 @@ struct WallState {
   double max_displacement_mm = 0;  // over all wall nodes, from rest
   Eigen::Vector3d max_at_mm = Eigen::Vector3d::Zero();  // where (current position)
   double max_at_arc_mm = 0;        // and its centreline arc
-  int perforations = 0;            // distinct events so far (> 30 mm, or capsule through the wall)
+  int perforations = 0;            // distinct events so far (wall displaced > perforation_mm)
   bool perforating = false;        // an event is on (above threshold, with hysteresis)
+  int escapes = 0;                 // steps that ended with the capsule's centre or front outside
+                                   // the deformed wall; each was undone at once
   bool recovered_this_step = false;  // the guard put the capsule back in the lumen
 };
 
