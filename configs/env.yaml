@@ -28,6 +28,9 @@ reward:
 rule_based:
   beta_per_px: 0.0625           # eq. (1) gain, action units per px of error at 128 px (ours)
   continuous: false             # rotate by beta*error, or round it onto {-1,0,+1} (ours)
+oracle:                         # controller oracle: privileged, certifies a colon can be traversed
+  lookahead_mm: 30              # mm, steers at the centreline this far ahead of the tip (ours, as the simulated user)
+  deadband_deg: 3               # deg, leaves smaller angles alone (ours)
 policy:                         # controller policy:PATH (eval, supervise, teleop)
   deterministic: false          # -, act by each branch's most likely action instead of sampling it (ours; ML-Agents samples at inference by default)
 supervision:                    # colonsim supervise / teleop: the paper's protocol (simulated user: supervise)

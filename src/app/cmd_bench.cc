@@ -94,9 +94,9 @@ void AddBenchCommand(CLI::App& app) {
     std::printf("physics_ms: %.3f\nrender128_ms: %.3f\nrender1024_ms: %.3f\ndetect_ms: %.4f\n", physics_ms / n,
                 render_ms / n, big_ms / std::max(1, big_frames), detect_ms / n);
     std::printf("world_step_ms: %.3f\nworld_steps_per_s: %.1f\n", step_ms, 1000.0 / step_ms);
-    std::printf("progress: %.3f\nperforations: %d\nmax_wall_mm: %.1f\n",
-                model.centerline.Project(world.tip().position_mm).arc_mm / model.centerline.length_mm(),
-                world.wall().perforations, world.wall().max_displacement_mm);
+    std::printf("progress: %.3f\nperforations: %d\nescapes: %d\nmax_wall_mm: %.1f\n",
+                model.centerline.ProjectNear(world.tip().position_mm, hint, 40).arc_mm / model.centerline.length_mm(),
+                world.wall().perforations, world.wall().escapes, world.wall().max_displacement_mm);
   });
 
   auto* e = bench->add_subcommand("env", "Vectorised env throughput (random actions)");

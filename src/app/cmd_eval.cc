@@ -33,13 +33,13 @@ void AddEvalCommand(CLI::App& app) {
     std::string colons = "C0", controller = "rule-based", out, config, centerline;
     int episodes = 10, threads = 1, video_size = 1024;
     uint64_t seed = 0;
-    bool video = false, table = false;
+    bool video = false, table = false, check_inside = false;
   };
   auto a = std::make_shared<Args>();
   auto* e = app.add_subcommand("eval", "Evaluate a controller on colon models (headless)");
   e->add_option("--colon", a->colons, "C0..C3 or a mesh path; several with commas")->capture_default_str();
   e->add_option("--centerline", a->centerline, "centreline CSV for a mesh path");
-  e->add_option("--controller", a->controller, "rule-based | random | policy:PATH")->capture_default_str();
+  e->add_option("--controller", a->controller, "rule-based | random | oracle | policy:PATH")->capture_default_str();
   e->add_option("--episodes", a->episodes, "episodes per colon")->capture_default_str();
   e->add_option("--seed", a->seed, "run seed: same seed, same episodes")->capture_default_str();
   e->add_option("--out", a->out, "output folder")->required();
@@ -48,6 +48,8 @@ void AddEvalCommand(CLI::App& app) {
   e->add_flag("--video", a->video, "write the first episode's view as a video");
   e->add_option("--video-size", a->video_size, "video frame size in px")->capture_default_str();
   e->add_flag("--table", a->table, "print and write the paper's comparison table");
+  e->add_flag("--check-inside", a->check_inside,
+              "test every step against the whole deformed wall (brute force, slow): metric outside_steps");
   e->callback([a] {
     const Config root = LoadRootConfig(a->config);
     const auto colons = SplitComma(a->colons);
@@ -66,6 +68,7 @@ void AddEvalCommand(CLI::App& app) {
       req.video = a->video;
       req.video_size = a->video_size;
       req.threads = a->threads;
+      req.check_inside = a->check_inside;
       const EvalResult r = Evaluate(req, root, &StopRequested());
       const auto* success = metrics::FindMetric(r.summary, "success");
       std::printf("%s: %d episodes, success %.2f -> %s/summary.json%s\n", colon.c_str(), r.summary.episodes,

@@ -17,6 +17,7 @@
 #include "colonsim/common/error.h"
 #include "colonsim/env/vec_env.h"
 #include "colonsim/geometry/io.h"
+#include "colonsim/geometry/stats.h"
 #include "colonsim/metrics/report.h"
 
 namespace colonsim::app {
@@ -25,9 +26,11 @@ namespace fs = std::filesystem;
 std::unique_ptr<control::Controller> MakeController(const std::string& spec, const Config& root) {
   // both sections are read whatever the spec, so a config is checked the same way for every controller
   const auto rb_config = control::RuleBasedConfigFromYaml(root.Section("rule_based"));
+  const auto oracle_config = control::OracleConfigFromYaml(root.Section("oracle"));
   const bool deterministic = root.Section("policy").GetBool("deterministic", false);
   if (spec == "rule-based") return std::make_unique<control::RuleBasedController>(rb_config);
   if (spec == "random") return std::make_unique<control::RandomController>();
+  if (spec == "oracle") return std::make_unique<control::OracleController>(oracle_config);
   if (spec.rfind("policy:", 0) == 0) {
     auto policy = control::LoadPolicyController(spec.substr(7), deterministic);
     const int frame_px = env::EnvConfigFromYaml(root).image_size;
@@ -37,7 +40,7 @@ std::unique_ptr<control::Controller> MakeController(const std::string& spec, con
                   std::to_string(policy->frame_size_px()) + " in the config (as in the run's config.yaml)");
     return policy;
   }
-  throw Error("controller '" + spec + "': unknown (use rule-based, random or policy:PATH)");
+  throw Error("controller '" + spec + "': unknown (use rule-based, random, oracle or policy:PATH)");
 }
 
 Config LoadRootConfig(const std::string& path) {
@@ -88,9 +91,24 @@ metrics::StepRecord Record(const env::EnvInfo& info, const env::Action& a, doubl
   s.reward = reward;
   s.max_wall_displacement_mm = info.wall.max_displacement_mm;
   s.perforations = info.wall.perforations;
+  s.escapes = info.wall.escapes;
   s.progress = info.progress;
   s.insertion_mm_s = info.insertion_mm_s;
   return s;
+}
+
+// the independent containment check: brute-force ray parity over every
+// triangle of the deformed wall for the capsule's centre, its front cap's
+// centre and the camera
+bool OutsideWall(const env::ColonEnv& env) {
+  const auto& mesh = env.model().mesh;
+  const auto& surface = env.world().surface_vertices_mm();
+  const geometry::Pose tip = env.info().tip;
+  const double length = env.config().physics.capsule.length_mm;
+  const double radius = 0.5 * env.config().physics.capsule.diameter_mm;
+  for (const double back_mm : {0.5 * length, radius, 0.0})
+    if (!geometry::InsideSurface(mesh, surface, tip.position_mm - back_mm * tip.Forward())) return true;
+  return false;
 }
 
 std::string Eta(double seconds) {
@@ -105,7 +123,7 @@ std::string Eta(double seconds) {
 metrics::Episode RunEpisode(env::ColonEnv& env, control::Controller& controller, int index, uint64_t seed,
                             const std::atomic<bool>* stop,
                             const std::function<void(const env::ColonEnv&)>& on_step,
-                            control::Supervisor* supervisor) {
+                            control::Supervisor* supervisor, bool check_inside) {
   const auto t0 = std::chrono::steady_clock::now();
   metrics::Episode ep;
   ep.index = index;
@@ -123,10 +141,11 @@ metrics::Episode RunEpisode(env::ColonEnv& env, control::Controller& controller,
     }
     // the controller acts every step, also while the user drives, so a
     // policy's memory keeps up with what it sees
-    env::Action a = controller.Act(env.observation(), env.info().lumen);
+    env::Action a = controller.ActOn(env);
     if (supervisor) a = supervisor->Filter(env, a);
     const env::StepResult r = env.Step(a);
     ep.steps.push_back(Record(env.info(), a, r.reward));
+    if (check_inside) ep.steps.back().outside = OutsideWall(env) ? 1 : 0;
     if (supervisor) ep.steps.back().supervision = static_cast<int>(supervisor->mode());
     if (on_step) on_step(env);
     if (r.done) {
@@ -219,7 +238,8 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
       };
       const uint64_t seed = env::EpisodeSeed(req.seed, 0, k);
       metrics::Episode ep =
-          RunEpisode(env, controller, k, seed, stop, on_step, req.supervised ? supervisors[t].get() : nullptr);
+          RunEpisode(env, controller, k, seed, stop, on_step, req.supervised ? supervisors[t].get() : nullptr,
+                     req.check_inside);
       if (ep.end == metrics::EpisodeEnd::kInterrupted) return;
       metrics::WriteTrajectoryCsv(metrics::TrajectoryPath(req.out_dir, k), ep.steps);
       std::lock_guard<std::mutex> lock(mu);

@@ -1,5 +1,7 @@
 #include "colonsim/control/supervisor.h"
 
+#include "colonsim/control/controller.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -63,15 +65,9 @@ env::Action SimulatedUser::Steer(const env::ColonEnv& env) {
   }
   // turn the view towards the centreline a little ahead, one discrete step
   // per axis, as with a joystick
-  const env::EnvInfo& info = env.info();
-  const auto& cl = env.model().centerline;
-  const Eigen::Vector3d target = cl.PointAt(std::min(info.arc_mm + config_.lookahead_mm, cl.length_mm()));
-  const Eigen::Vector3d d = target - info.tip.position_mm;
-  const double ex = std::atan2(d.dot(info.tip.Right()), d.dot(info.tip.Forward()));
-  const double ey = std::atan2(d.dot(info.tip.Down()), d.dot(info.tip.Forward()));
-  const double dead = config_.deadband_deg * M_PI / 180.0;
-  a.yaw = ex > dead ? 1 : ex < -dead ? -1 : 0;
-  a.pitch = ey > dead ? 1 : ey < -dead ? -1 : 0;
+  const env::Action steer = SteerAtCenterline(env, config_.lookahead_mm, config_.deadband_deg);
+  a.yaw = steer.yaw;
+  a.pitch = steer.pitch;
   return a;
 }
 

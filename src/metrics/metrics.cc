@@ -24,6 +24,8 @@ const std::vector<MetricField>& Fields() {
       {"success", [](const EpisodeMetrics& m) { return m.success; }},
       {"toi_s", [](const EpisodeMetrics& m) { return m.toi_s; }},
       {"perforations", [](const EpisodeMetrics& m) { return m.perforations; }},
+      {"escapes", [](const EpisodeMetrics& m) { return m.escapes; }},
+      {"outside_steps", [](const EpisodeMetrics& m) { return m.outside_steps; }},
       {"normalized_distance", [](const EpisodeMetrics& m) { return m.normalized_distance; }},
       {"average_ld", [](const EpisodeMetrics& m) { return m.average_ld; }},
       {"detected_fraction", [](const EpisodeMetrics& m) { return m.detected_fraction; }},
@@ -123,7 +125,8 @@ EpisodeMetrics ComputeMetrics(const Episode& episode, const MetricsOptions& opti
 
   double ld_sum = 0;
   int detected = 0;
-  int perforations = 0;
+  int perforations = 0, escapes = 0, outside = 0;
+  bool checked = false;
   std::vector<Eigen::Vector3d> positions;
   positions.reserve(s.size());
   int previous_supervision = 0, manual_steps = 0;
@@ -139,12 +142,17 @@ EpisodeMetrics ComputeMetrics(const Episode& episode, const MetricsOptions& opti
     }
     // the count is cumulative; max guards against a reset mid-record
     perforations = std::max(perforations, r.perforations);
+    escapes = std::max(escapes, r.escapes);
+    checked = checked || r.outside >= 0;
+    outside += r.outside > 0;
     m.progress = std::max(m.progress, r.progress);
     m.max_wall_mm = std::max(m.max_wall_mm, r.max_wall_displacement_mm);
     m.episode_return += r.reward;
     positions.push_back(r.tip_mm / kMmPerCm);
   }
   m.perforations = perforations;
+  m.escapes = escapes;
+  m.outside_steps = checked ? outside : kNaN;
   m.average_ld = detected > 0 ? ld_sum / detected : kNaN;
   m.detected_fraction = static_cast<double>(detected) / s.size();
   m.manual_time_s = manual_steps * episode.dt_s;

@@ -25,7 +25,7 @@ const std::vector<std::string>& TrajectoryColumns() {
       "time_s", "x_mm",   "y_mm",        "z_mm",         "qw",       "qx",
       "qy",     "qz",     "ld",          "detected",     "a_pitch",  "a_yaw",
       "a_roll", "reward", "max_wall_mm", "perforations", "progress", "insertion_mm_s",
-      "supervision"};
+      "supervision", "escapes", "outside"};
   return kColumns;
 }
 
@@ -169,7 +169,9 @@ std::string TrajectoryCsvText(const std::vector<StepRecord>& steps) {
     out.append(",").append(std::to_string(r.perforations));
     out.append(",").append(FormatDouble(r.progress));
     out.append(",").append(FormatDouble(r.insertion_mm_s));
-    out.append(",").append(std::to_string(r.supervision)).append("\n");
+    out.append(",").append(std::to_string(r.supervision));
+    out.append(",").append(std::to_string(r.escapes));
+    out.append(",").append(std::to_string(r.outside)).append("\n");
   }
   return out;
 }
@@ -184,12 +186,13 @@ std::vector<StepRecord> ReadTrajectoryCsv(const std::string& path) {
   if (!std::getline(in, line))
     throw Error(path + ": empty file; hint: expected a trajectory_<k>.csv from colonsim eval");
   const std::vector<std::string> header = SplitCsv(line);
-  // column index of every known name; the newest columns are optional
+  // column index of every known name; those after `progress` are optional
+  constexpr size_t kRequiredColumns = 17;
   std::vector<int> col(TrajectoryColumns().size(), -1);
   for (size_t c = 0; c < TrajectoryColumns().size(); ++c) {
     for (size_t h = 0; h < header.size(); ++h)
       if (header[h] == TrajectoryColumns()[c]) col[c] = static_cast<int>(h);
-    if (col[c] < 0 && TrajectoryColumns()[c] != "insertion_mm_s" && TrajectoryColumns()[c] != "supervision")
+    if (col[c] < 0 && c < kRequiredColumns)
       throw Error(path + ": no column '" + TrajectoryColumns()[c] +
                   "'; hint: expected a trajectory_<k>.csv from colonsim eval");
   }
@@ -220,6 +223,8 @@ std::vector<StepRecord> ReadTrajectoryCsv(const std::string& path) {
     r.progress = v[16];
     r.insertion_mm_s = v[17];
     r.supervision = static_cast<int>(v[18]);
+    r.escapes = static_cast<int>(v[19]);
+    r.outside = col[20] < 0 ? -1 : static_cast<int>(v[20]);
     steps.push_back(r);
   }
   return steps;

@@ -54,7 +54,8 @@ std::vector<TableColumn> PaperColumns() {
   return {
       {"average_ld", "Average LD", 1.0, 2},  {"perforations", "Perforation", 1.0, 1},
       {"toi_s", "TOI (min)", 1.0 / 60.0, 2}, {"normalized_distance", "Normalised distance", 1.0, 2},
-      {"success", "Success", 1.0, 2},        {"progress", "Progress", 1.0, 2}};
+      {"success", "Success", 1.0, 2},        {"progress", "Progress", 1.0, 2},
+      {"escapes", "Escapes", 1.0, 1}};
 }
 
 TableEntry ToTableEntry(const SummaryFile& file) {

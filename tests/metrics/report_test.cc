@@ -89,7 +89,7 @@ TEST_F(ReportTest, TrajectoryCsvRoundTrip) {
   const std::string text = Slurp(path);
   EXPECT_EQ(text.substr(0, text.find('\n')),
             "time_s,x_mm,y_mm,z_mm,qw,qx,qy,qz,ld,detected,a_pitch,a_yaw,a_roll,reward,"
-            "max_wall_mm,perforations,progress,insertion_mm_s,supervision");
+            "max_wall_mm,perforations,progress,insertion_mm_s,supervision,escapes,outside");
   const std::vector<StepRecord> back = ReadTrajectoryCsv(path);
   ASSERT_EQ(back.size(), steps.size());
   for (size_t k = 0; k < steps.size(); ++k) {

@@ -33,7 +33,8 @@ TEST(TableTest, BuildsRowsGroupsAndMeanRow) {
   const ComparisonTable t = BuildComparisonTable(TwoByTwo());
   EXPECT_EQ(t.rows, (std::vector<std::string>{"C0", "C1", "Mean"}));
   EXPECT_EQ(t.controllers, (std::vector<std::string>{"DVC_C0", "DVC_C0+C1"}));
-  ASSERT_EQ(t.columns.size(), 6u);
+  ASSERT_EQ(t.columns.size(), 7u);
+  EXPECT_EQ(t.columns[6].title, "Escapes");
   EXPECT_EQ(t.columns[0].title, "Average LD");
   EXPECT_EQ(t.columns[2].title, "TOI (min)");
   // TOI shown in minutes
@@ -115,9 +116,10 @@ TEST(TableTest, MarkdownAndCsv) {
       << header;
   EXPECT_NE(header.find(",DVC_C0+C1: Progress"), std::string::npos);
   EXPECT_EQ(c0,
-            "C0,0.27+-0.01,0.5+-0.5,1.37+-0.05,0.84+-0.02,1.00+-0.00,1.00+-0.00,"
-            "0.24+-0.01,1.0+-0.5,1.32+-0.05,0.84+-0.02,1.00+-0.00,1.00+-0.00");
-  const std::string c1_tail = ",0.25+-0.01,3.3+-0.5,-,0.82+-0.02,0.00+-0.00,0.60+-0.00";
+            "C0,0.27+-0.01,0.5+-0.5,1.37+-0.05,0.84+-0.02,1.00+-0.00,1.00+-0.00,-,"
+            "0.24+-0.01,1.0+-0.5,1.32+-0.05,0.84+-0.02,1.00+-0.00,1.00+-0.00,-");
+  // no escapes recorded in these summaries: "-"
+  const std::string c1_tail = ",0.25+-0.01,3.3+-0.5,-,0.82+-0.02,0.00+-0.00,0.60+-0.00,-";
   EXPECT_EQ(c1.substr(c1.size() - c1_tail.size()), c1_tail) << c1;
   EXPECT_EQ(mean.rfind("Mean,0.29+-0.03,", 0), 0u) << mean;
 }

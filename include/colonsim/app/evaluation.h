@@ -17,8 +17,8 @@
 
 namespace colonsim::app {
 
-// "rule-based", "random" or "policy:PATH"; settings from the root config's
-// rule_based section; throws Error on an unknown spec or a bad checkpoint
+// "rule-based", "random", "oracle" or "policy:PATH"; settings from the root
+// config's rule_based, oracle and policy sections; throws Error on an unknown spec or a bad checkpoint
 std::unique_ptr<control::Controller> MakeController(const std::string& spec, const Config& root);
 
 struct EvalRequest {
@@ -32,6 +32,7 @@ struct EvalRequest {
   int video_size = 1024;
   int threads = 1;               // episodes run in parallel, one env each
   bool supervised = false;       // the paper's supervision protocol with a simulated user
+  bool check_inside = false;     // test every step's end state against the deformed wall by brute force
 };
 
 struct EvalResult {
@@ -53,11 +54,13 @@ std::vector<std::string> SplitComma(const std::string& s);
 // runs one episode: the env is reset with `seed`, the controller acts until
 // the episode ends or `stop` is set (then the end is kInterrupted); `on_step`
 // (may be empty) sees the env after every step, for videos; `supervisor`
-// (may be null) switches between the controller and a simulated user
+// (may be null) switches between the controller and a simulated user;
+// `check_inside` records in each step whether the capsule ended outside the
+// deformed wall (brute force, independent of the world's own guard)
 metrics::Episode RunEpisode(env::ColonEnv& env, control::Controller& controller, int index, uint64_t seed,
                             const std::atomic<bool>* stop,
                             const std::function<void(const env::ColonEnv&)>& on_step,
-                            control::Supervisor* supervisor = nullptr);
+                            control::Supervisor* supervisor = nullptr, bool check_inside = false);
 
 // the whole evaluation of one colon, writing episodes.csv, trajectory_<k>.csv,
 // trajectory.png, summary.json (and the video) into out_dir as it goes, with

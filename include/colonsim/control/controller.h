@@ -1,5 +1,6 @@
 // Controllers drive the tip from what the camera gives: the frame and the
-// lumen detected in it; nothing privileged (no pose, no centreline).
+// lumen detected in it; nothing privileged (no pose, no centreline), except
+// the oracle, which certifies that a colon can be traversed at all.
 #ifndef COLONSIM_CONTROL_CONTROLLER_H_
 #define COLONSIM_CONTROL_CONTROLLER_H_
 
@@ -22,6 +23,9 @@ class Controller {
   virtual void Reset(uint64_t seed) = 0;
   // the action for the current observation
   virtual env::Action Act(const Image& frame, const vision::Lumen& lumen) = 0;
+  // the action for the env's current state: what the episode loop calls; a
+  // camera-only controller acts on the observation and the detected lumen
+  virtual env::Action ActOn(const env::ColonEnv& env) { return Act(env.observation(), env.info().lumen); }
   virtual std::string name() const = 0;
   // the square frame size it needs in px; 0 = any
   virtual int frame_size_px() const { return 0; }
@@ -59,6 +63,35 @@ class RandomController : public Controller {
 
  private:
   std::mt19937_64 rng_;
+};
+
+//------------------------------------ oracle -----------------------------------
+
+struct OracleConfig {
+  double lookahead_mm = 30;  // steers at the centreline this far ahead of the tip (ours, as the simulated user)
+  double deadband_deg = 3;   // leaves smaller angles alone (ours)
+  bool operator==(const OracleConfig&) const = default;
+};
+OracleConfig OracleConfigFromYaml(const Config& cfg);
+
+// one discrete step per axis turning the view towards the centreline point
+// `lookahead_mm` ahead of the tip's arc (the oracle and the simulated user)
+env::Action SteerAtCenterline(const env::ColonEnv& env, double lookahead_mm, double deadband_deg);
+
+// privileged: steers at the centreline ahead and inserts under the paper's
+// rule (while the lumen is detected); independent of the policy's perception,
+// so its success certifies that the world lets a colon be traversed
+class OracleController : public Controller {
+ public:
+  explicit OracleController(const OracleConfig& config) : config_(config) {}
+  void Reset(uint64_t) override {}
+  // it needs the env: with a frame alone it holds still
+  env::Action Act(const Image&, const vision::Lumen&) override { return {}; }
+  env::Action ActOn(const env::ColonEnv& env) override;
+  std::string name() const override { return "oracle"; }
+
+ private:
+  OracleConfig config_;
 };
 
 //------------------------------------ policy -----------------------------------

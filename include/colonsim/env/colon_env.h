@@ -71,6 +71,8 @@ class ColonEnv {
   const EnvInfo& info() const { return info_; }
   const geometry::ColonModel& model() const { return *model_; }
   const EnvConfig& config() const { return config_; }
+  // the physical world (its deformed wall, for checks and videos)
+  const physics::World& world() const { return world_; }
   // the current view at another size (e.g. 1024 for people); created on first use
   const Image& RenderView(int size);
 

@@ -13,6 +13,11 @@
 //   normalized_distance  tip path length (sum of step-to-step distances) /
 //                  centreline length.
 //   average_ld     mean LD over the steps with the lumen detected (NaN if none).
+//   escapes        steps in which the capsule's centre or front ended outside the
+//                  deformed wall and the world put it back (physics::WallState).
+//   outside_steps  steps whose end state has the capsule centre or the camera
+//                  outside the deformed wall by a brute-force ray-parity test over
+//                  every triangle (eval --check-inside); NaN when not checked.
 //   jerk_index_cm_s3  RMS jerk: sqrt(mean_k |x'''(t_k)|^2), the square root of
 //                  Shadmehr's jerk cost (integral of squared jerk) divided by its
 //                  duration, so it stays in cm/s^3. x is the tip position smoothed
@@ -45,6 +50,8 @@ struct EpisodeMetrics {
   double success = 0;              // 1 if the caecum was reached
   double toi_s = 0;                // NaN if not successful
   double perforations = 0;         // final cumulative count
+  double escapes = 0;              // capsule escapes through the wall the world caught and undid
+  double outside_steps = 0;        // steps ending outside the wall by the independent check (NaN: unchecked)
   double normalized_distance = 0;  // path_mm / centreline length
   double average_ld = 0;           // over detected steps only
   double detected_fraction = 0;    // share of steps with the lumen detected

@@ -23,6 +23,9 @@ struct StepRecord {
   double reward = 0;
   double max_wall_displacement_mm = 0;  // largest wall node displacement this step
   int perforations = 0;                 // cumulative count of distinct perforation events
+  int escapes = 0;                      // cumulative count of steps the world undid an escape
+  int outside = -1;                     // capsule centre or camera outside the deformed wall by an
+                                        // independent brute-force test: 1, inside 0, not tested -1
   double progress = 0;                  // centreline arc of the tip / centreline length, [0,1]
   double insertion_mm_s = 0;            // commanded insertion speed this step
   int supervision = 0;                  // who drove: 0 the controller, 1 the user after an override,
