@@ -27,7 +27,10 @@ VecEnv::VecEnv(std::vector<std::shared_ptr<const geometry::ColonModel>> models, 
   frame_bytes_ = config.image_size * config.image_size * 3;
   observations_.assign(static_cast<size_t>(frame_bytes_) * num_envs, 0);
   rewards_.assign(num_envs, 0.0);
+  terminated_.assign(num_envs, 0);
+  truncated_.assign(num_envs, 0);
   dones_.assign(num_envs, 0);
+  final_observations_.assign(static_cast<size_t>(frame_bytes_) * num_envs, 0);
   ends_.assign(num_envs, EndReason::kNone);
   last_info_.resize(num_envs);
   episode_.assign(num_envs, 0);
@@ -124,8 +127,13 @@ void VecEnv::Step(const std::vector<Action>& actions) {
   const std::function<void(int)> step = [&](int i) {
     const StepResult r = envs_[i]->Step(actions[i]);
     rewards_[i] = r.reward;
+    truncated_[i] = r.done && r.end == EndReason::kHorizon;
+    terminated_[i] = r.done && !truncated_[i];
     dones_[i] = r.done;
     ends_[i] = r.end;
+    if (truncated_[i])  // before the reset replaces it
+      std::memcpy(&final_observations_[static_cast<size_t>(i) * frame_bytes_], envs_[i]->observation().rgb.data(),
+                  frame_bytes_);
     if (r.done) {
       last_info_[i] = envs_[i]->info();
       StartEpisode(i, episode_[i] + 1);

@@ -5,6 +5,8 @@
 #include <cstring>
 #include <numeric>
 
+#include "colonsim/rl/gradient_step.h"
+
 namespace colonsim::rl {
 
 double Scheduled(Schedule s, double start, double floor, double progress) {
@@ -45,6 +47,7 @@ UpdateStats Learner::Update(const RolloutBuffer& buf, double progress, std::mt19
   logits_.resize(n_mb * A);
   dlogits_.resize(n_mb * A);
 
+  net_->ZeroGrads();  // each BackwardAndStep leaves it zero for the next
   std::vector<int> order(buf.sequences());
   for (int epoch = 0; epoch < config_.epochs; ++epoch) {
     std::iota(order.begin(), order.end(), 0);
@@ -87,10 +90,8 @@ UpdateStats Learner::Update(const RolloutBuffer& buf, double progress, std::mt19
       li.returns = ret_.data();
       const LossStats ls = PpoLoss(li, coefs, dlogits_.data(), dvalues_.data());
 
-      net_->ZeroGrads();
-      net_->TrainBackward(dlogits_.data(), dvalues_.data());
-      st.grad_norm += nn::ClipGradNorm(net_->grads(), net_->buffer_size(), static_cast<float>(config_.max_grad_norm));
-      adam_.Step(net_->params(), net_->grads(), static_cast<float>(st.learning_rate), net_->num_threads());
+      st.grad_norm += BackwardAndStep(net_, &adam_, dlogits_.data(), dvalues_.data(),
+                                      static_cast<float>(st.learning_rate), static_cast<float>(config_.max_grad_norm));
 
       st.loss.loss += ls.loss;
       st.loss.policy += ls.policy;

@@ -17,7 +17,9 @@ void RolloutBuffer::Allocate(int e, int t, int l, int b, int h, int frame) {
   logp.assign(n, 0.f);
   values.assign(n, 0.f);
   rewards.assign(n, 0.f);
-  dones.assign(n, 0);
+  terminated.assign(n, 0);
+  truncated.assign(n, 0);
+  final_values.assign(n, 0.f);
   starts.assign(n, 0);
   advantages.assign(n, 0.f);
   returns.assign(n, 0.f);
@@ -29,15 +31,19 @@ void RolloutBuffer::Allocate(int e, int t, int l, int b, int h, int frame) {
 void ComputeGae(double gamma, double lambda, RolloutBuffer* buf) {
   const int T = buf->horizon;
   for (int e = 0; e < buf->num_envs; ++e) {
-    double next_adv = 0, next_value = buf->bootstrap[e];
+    double next_advantage = 0;
     for (int t = T - 1; t >= 0; --t) {
       const int s = e * T + t;
-      const double live = buf->dones[s] ? 0.0 : 1.0;
-      const double delta = buf->rewards[s] + gamma * next_value * live - buf->values[s];
-      next_adv = delta + gamma * lambda * live * next_adv;
-      buf->advantages[s] = static_cast<float>(next_adv);
-      buf->returns[s] = static_cast<float>(next_adv + buf->values[s]);
-      next_value = buf->values[s];
+      // V of the state step s led to (ComputeGae's comment in rollout.h)
+      double next_value = t + 1 < T ? buf->values[s + 1] : buf->bootstrap[e];
+      if (buf->truncated[s]) next_value = buf->final_values[s];
+      if (buf->terminated[s]) next_value = 0;
+      const double delta = buf->rewards[s] + gamma * next_value - buf->values[s];
+      // step s + 1 is another episode's after an end
+      const double carried = buf->done(s) ? 0.0 : gamma * lambda * next_advantage;
+      next_advantage = delta + carried;
+      buf->advantages[s] = static_cast<float>(next_advantage);
+      buf->returns[s] = static_cast<float>(next_advantage + buf->values[s]);
     }
   }
 }
@@ -72,6 +78,13 @@ RolloutCollector::RolloutCollector(env::VecEnv* envs, nn::Net* net, uint64_t see
   prev_.assign(e_ * b_, -1);
   start_.assign(e_, 1);
   actions_.resize(e_);
+  truncated_envs_.reserve(e_);
+  final_obs_.assign(static_cast<size_t>(e_) * envs->frame_bytes(), 0);
+  final_prev_.assign(e_ * b_, -1);
+  final_h_.assign(e_ * h_, 0.f);
+  final_c_.assign(e_ * h_, 0.f);
+  final_logits_.assign(e_ * net->shape().act_dim, 0.f);
+  final_value_.assign(e_, 0.f);
   ep_return_.assign(e_, 0.0);
   ep_len_.assign(e_, 0);
   net_->ReserveInference(e_);
@@ -102,9 +115,42 @@ void RolloutCollector::Infer(const uint8_t* obs) {
   in.h0 = h_state_.data();
   in.c0 = c_state_.data();
   in.prev_actions = net_->config().use_prev_action ? prev_.data() : nullptr;
+  TimedInfer(in, logits_.data(), value_.data(), h_state_.data(), c_state_.data());
+}
+
+void RolloutCollector::TimedInfer(const nn::SeqBatch& in, float* logits, float* value, float* h_out,
+                                  float* c_out) {
   const auto t0 = std::chrono::steady_clock::now();
-  net_->Infer(in, logits_.data(), value_.data(), h_state_.data(), c_state_.data());
+  net_->Infer(in, logits, value, h_out, c_out);
   infer_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void RolloutCollector::ValueOfTruncated(int t, RolloutBuffer* buf) {
+  truncated_envs_.clear();
+  for (int e = 0; e < e_; ++e)
+    if (envs_->truncated()[e]) truncated_envs_.push_back(e);
+  if (truncated_envs_.empty()) return;
+  // the memory and previous action are the ones the step's inference left:
+  // what the policy would carry into the final observation had the episode
+  // gone on (the next Infer zeroes them for the new episode)
+  const int frame = envs_->frame_bytes();
+  for (size_t j = 0; j < truncated_envs_.size(); ++j) {
+    const int e = truncated_envs_[j];
+    std::memcpy(&final_obs_[j * frame], envs_->final_observation(e), frame);
+    std::copy_n(&h_state_[e * h_], h_, &final_h_[j * h_]);
+    std::copy_n(&c_state_[e * h_], h_, &final_c_[j * h_]);
+    std::copy_n(&prev_[e * b_], b_, &final_prev_[j * b_]);
+  }
+  nn::SeqBatch in;
+  in.num_seqs = static_cast<int>(truncated_envs_.size());
+  in.seq_len = 1;
+  in.obs = final_obs_.data();
+  in.h0 = final_h_.data();
+  in.c0 = final_c_.data();
+  in.prev_actions = net_->config().use_prev_action ? final_prev_.data() : nullptr;
+  TimedInfer(in, final_logits_.data(), final_value_.data(), final_h_.data(), final_c_.data());
+  for (size_t j = 0; j < truncated_envs_.size(); ++j)
+    buf->final_values[truncated_envs_[j] * buf->horizon + t] = final_value_[j];
 }
 
 void RolloutCollector::Collect(RolloutBuffer* buf) {
@@ -141,7 +187,9 @@ void RolloutCollector::Collect(RolloutBuffer* buf) {
     for (int e = 0; e < e_; ++e) {
       const int s = e * T + t;
       buf->rewards[s] = static_cast<float>(envs_->rewards()[e]);
-      buf->dones[s] = envs_->dones()[e];
+      buf->terminated[s] = envs_->terminated()[e];
+      buf->truncated[s] = envs_->truncated()[e];
+      buf->final_values[s] = 0.f;
       start_[e] = envs_->dones()[e];
       ep_return_[e] += envs_->rewards()[e];
       ++ep_len_[e];
@@ -158,6 +206,7 @@ void RolloutCollector::Collect(RolloutBuffer* buf) {
         ep_len_[e] = 0;
       }
     }
+    ValueOfTruncated(t, buf);
   }
   // the value of what comes next, without advancing the memory
   const nn::Buffer<float> h = h_state_, c = c_state_;

@@ -49,7 +49,7 @@ State FromJson(const nlohmann::json& j) {
   s.episodes = j.at("episodes");
   s.segment = j.at("segment");
   s.curve_rows = j.at("curve_rows");
-  s.kept_steps = j.value("kept_steps", int64_t{-1});  // absent before session 4
+  s.kept_steps = j.value("kept_steps", int64_t{-1});  // optional: a state without it has kept none
   s.collect_rng = j.at("collect_rng");
   s.learn_rng = j.at("learn_rng");
   return s;

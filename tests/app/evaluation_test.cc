@@ -3,8 +3,12 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <thread>
 
 #include "colonsim/common/error.h"
 #include "colonsim/metrics/report.h"
@@ -137,13 +141,36 @@ TEST_F(EvaluationTest, BadInputIsRefusedBeforeAnyEpisode) {
   EXPECT_FALSE(fs::exists(dir_ / "bad" / "episodes.csv"));
 }
 
+// a stop (Ctrl-C) once the first of two episodes is finished: that episode
+// is kept whole, in the result and in the files; the second, cut short, is not
 TEST_F(EvaluationTest, StopKeepsFinishedEpisodes) {
-  std::atomic<bool> stop{true};  // stopped before the first step: nothing finished
   EvalRequest r = Request("stopped");
-  const EvalResult res = Evaluate(r, Short(), &stop);
+  r.threads = 1;  // episode 1 starts after episode 0 is written
+  const fs::path out = dir_ / "stopped";
+  std::atomic<bool> stop{false}, returned{false};
+  // episodes.csv is first written when an episode finishes
+  std::thread user([&] {
+    while (!returned && !fs::exists(out / "episodes.csv")) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    stop = true;
+  });
+  EvalResult res;
+  EXPECT_NO_THROW(res = Evaluate(r, Short(), &stop));
+  returned = true;
+  user.join();
   EXPECT_TRUE(res.interrupted);
-  EXPECT_EQ(res.episodes.size(), 0u);
-  EXPECT_TRUE(fs::exists(dir_ / "stopped" / "summary.json"));
+  ASSERT_EQ(res.episodes.size(), 1u);
+  EXPECT_EQ(res.episodes[0].index, 0);
+  EXPECT_EQ(res.episodes[0].end, metrics::EpisodeEnd::kHorizon);
+  EXPECT_EQ(res.episodes[0].steps, 300);  // whole: to its 300-step horizon
+  EXPECT_EQ(res.summary.episodes, 1);
+  // the files say the same: one row, its trajectory, nothing of episode 1
+  std::ifstream csv(out / "episodes.csv");
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) lines += !line.empty();
+  EXPECT_EQ(lines, 2);  // header + episode 0
+  EXPECT_EQ(metrics::ReadSummaryJson((out / "summary.json").string()).summary.episodes, 1);
+  EXPECT_EQ(metrics::ReadTrajectoryCsv((out / "trajectory_0.csv").string()).size(), 300u);
+  EXPECT_FALSE(fs::exists(out / "trajectory_1.csv"));
 }
 
 }  // namespace

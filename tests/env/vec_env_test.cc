@@ -32,6 +32,40 @@ TEST(VecEnvTest, ThreadsDoNotChangeTheEpisodes) {
   EXPECT_NE(one.info(0).tip.position_mm, one.info(1).tip.position_mm);
 }
 
+// the time limit truncates an episode (it does not terminate it), and the
+// env's last observation of it is kept beside the next episode's first
+TEST(VecEnvTest, TruncationKeepsTheFinalObservation) {
+  auto model = std::make_shared<const geometry::ColonModel>(
+      geometry::GenerateColon(geometry::NamedColonParams(0), "C0"));
+  EnvConfig c;
+  c.image_size = 64;
+  c.horizon_steps = 4;
+  const uint64_t seed = 3;
+  VecEnv envs({model}, c, 2, 2, seed);
+  envs.Reset();
+  ColonEnv alone(model, c);  // env 1's episode 0 on its own
+  alone.Reset(EpisodeSeed(seed, 1, 0));
+  const std::vector<Action> actions(2, Action{1, 0, 0});
+  for (int k = 0; k < 4; ++k) {
+    envs.Step(actions);
+    alone.Step(actions[1]);
+    const bool last = k == 3;
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(envs.truncated()[i], last) << "step " << k << " env " << i;
+      EXPECT_EQ(envs.terminated()[i], 0) << "step " << k << " env " << i;
+      EXPECT_EQ(envs.dones()[i], last) << "step " << k << " env " << i;
+    }
+  }
+  EXPECT_EQ(envs.ends()[1], EndReason::kHorizon);
+  const std::vector<uint8_t> final_obs(envs.final_observation(1), envs.final_observation(1) + envs.frame_bytes());
+  EXPECT_EQ(final_obs, alone.observation().rgb);
+  // observations() already holds episode 1's first
+  alone.Reset(EpisodeSeed(seed, 1, 1));
+  EXPECT_EQ(std::vector<uint8_t>(envs.observations().begin() + envs.frame_bytes(), envs.observations().end()),
+            alone.observation().rgb);
+  EXPECT_NE(final_obs, alone.observation().rgb);
+}
+
 TEST(VecEnvTest, MoreColonsThanEnvsTakeTurns) {
   // a generated distribution: 3 colons, 2 envs; every colon must be run, in
   // the documented order, and an env rebuilt for another colon must still

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "colonsim/common/config.h"
@@ -36,6 +38,30 @@ BatchData GradBatch(const NetShape& s, const NetConfig& c) {
   return d;
 }
 
+// per real sample of `d`: true when the unclipped term r A is the min of
+// the PPO objective (it carries the gradient), false when the clipped one is
+std::vector<bool> ClipRegimes(const NetConfig& c, const BatchData& d, const double* logits) {
+  const double kClip = 0.2;  // as test::PpoLoss
+  const int nb = int(c.branches.size());
+  int A = 0;
+  for (int b : c.branches) A += b;
+  std::vector<bool> out;
+  for (int i = 0; i < d.B * d.L; ++i) {
+    if (!d.mask[i]) continue;
+    const double* z = logits + size_t(i) * A;
+    double lp = 0;
+    for (int br = 0, off = 0; br < nb; off += c.branches[br++]) {
+      double mx = -1e300, sum = 0;
+      for (int j = 0; j < c.branches[br]; ++j) mx = std::max(mx, z[off + j]);
+      for (int j = 0; j < c.branches[br]; ++j) sum += std::exp(z[off + j] - mx);
+      lp += z[off + d.actions[size_t(i) * nb + br]] - mx - std::log(sum);
+    }
+    const double r = std::exp(lp - d.old_logp[i]), a = d.adv[i];
+    out.push_back(r * a <= std::clamp(r, 1 - kClip, 1 + kClip) * a);
+  }
+  return out;
+}
+
 struct GradCase {
   Activation act;
   bool prev;
@@ -53,8 +79,12 @@ TEST_P(NnNetGradTest, PpoLossGradientMatchesFiniteDifferences) {
   BatchData d = GradBatch(net.shape(), c);
   const int N = d.B * d.L, A = net.shape().act_dim;
   std::vector<double> logits(N * A), value(N), dl(N * A), dv(N);
+  // every evaluation of the loss records which term of each real sample's
+  // min(r A, clip(r) A) is active: the clip is the loss's own kink
+  std::vector<std::vector<bool>> regimes;
   auto loss = [&] {
     net.TrainForward(d.View(), logits.data(), value.data());
+    regimes.push_back(ClipRegimes(c, d, logits.data()));
     return PpoLoss<double>(c, d, logits.data(), value.data(), nullptr, nullptr);
   };
   net.ZeroGrads();
@@ -62,18 +92,30 @@ TEST_P(NnNetGradTest, PpoLossGradientMatchesFiniteDifferences) {
   PpoLoss<double>(c, d, logits.data(), value.data(), dl.data(), dv.data());
   net.TrainBackward(dl.data(), dv.data());
   const std::vector<double> grad(net.grads(), net.grads() + net.buffer_size());
+  // the batch takes both paths of the clipped objective's gradient
+  const std::vector<bool> base = ClipRegimes(c, d, logits.data());
+  EXPECT_NE(std::count(base.begin(), base.end(), true), 0) << "no sample with the unclipped term active";
+  EXPECT_NE(std::count(base.begin(), base.end(), false), 0) << "no sample with the clipped term active";
 
   std::mt19937_64 rng(11);
-  const bool kink = c.activation == Activation::kRelu || true;  // the PPO clip is a kink too
-  int checked = 0, skipped = 0;
+  // a point whose +-h steps straddle a clip edge is skipped, found exactly by
+  // the regimes; in a ReLU net the activations' kinks are found by the
+  // halved step; in a smooth net every other point is compared
+  const bool relu = c.activation == Activation::kRelu;
+  int checked = 0, skipped_clip = 0, skipped_relu = 0;
   for (const auto& t : net.layout()) {
     std::uniform_int_distribution<size_t> pick(0, t.size() - 1);
     const int count = std::min<int>(t.size(), 40);
     for (int k = 0; k < count; ++k) {
       const size_t i = t.offset + (int(t.size()) <= 40 ? k : pick(rng));
-      const double fd = test::CentralDiff(loss, &net.params()[i], 1e-5, kink);
+      regimes.clear();
+      const double fd = test::CentralDiff(loss, &net.params()[i], 1e-5, relu);
+      if (std::any_of(regimes.begin(), regimes.end(), [&](const auto& r) { return r != regimes[0]; })) {
+        ++skipped_clip;
+        continue;
+      }
       if (std::isnan(fd)) {
-        ++skipped;
+        ++skipped_relu;
         continue;
       }
       ++checked;
@@ -81,7 +123,7 @@ TEST_P(NnNetGradTest, PpoLossGradientMatchesFiniteDifferences) {
           << t.name << "[" << i - t.offset << "] fd " << fd << " analytic " << grad[i];
     }
   }
-  EXPECT_LT(skipped, checked / 20) << "too many points on a kink";
+  EXPECT_LT(skipped_clip + skipped_relu, checked / 20) << "too many points on a kink";
   // the previous-action rows of lstm_w get gradient only when they are inputs
   const auto& lw = net.tensor("lstm_w");
   double prev_rows = 0;

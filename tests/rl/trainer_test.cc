@@ -77,7 +77,7 @@ TEST_F(TrainerTest, TrainsChecksPointsAndResumesToTheSameCurve) {
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].steps, r[i].steps);
     // to the bit: the encoder's gradient is summed in a fixed order whatever
-    // the threads do (before, a loaded CI run once differed by 3e-5 in a loss)
+    // the threads do, and Adam steps every chunk however late a worker wakes
     EXPECT_EQ(a[i].policy_loss, r[i].policy_loss) << "row " << i;
     EXPECT_EQ(a[i].value_loss, r[i].value_loss) << "row " << i;
     EXPECT_EQ(a[i].entropy, r[i].entropy) << "row " << i;

@@ -1,8 +1,11 @@
 // Samples per second of the learner's network on this machine: inference at
-// batch 1 and 8 (one env step each), and a training step (forward, backward,
-// clipping, Adam) on 64 samples = one sequence of 64 steps (the trainer's
-// sequence length, ML-Agents' default); train_b64_4x16 cuts the same 64
-// samples into 4 sequences of 16. Prints "<row> <samples/s>" per row.
+// batch 1 and 8 (one env step each), and a training step on 64 samples = one
+// sequence of 64 steps (the trainer's sequence length, ML-Agents' default);
+// train_b64_4x16 cuts the same 64 samples into 4 sequences of 16. A training
+// step is the forward and then rl::BackwardAndStep (backward, clipping, Adam),
+// the function the learner runs on each minibatch; the loss gradient is fixed
+// (the PPO loss of 64 samples costs microseconds). Prints "<row> <samples/s>"
+// per row.
 //   bench_nn [--threads T] [--seconds S] [--input 128] [--only ROW] [--cpu]
 #include <algorithm>
 #include <chrono>
@@ -17,6 +20,7 @@
 
 #include "colonsim/nn/net.h"
 #include "colonsim/nn/optim.h"
+#include "colonsim/rl/gradient_step.h"
 
 namespace {
 
@@ -95,14 +99,12 @@ int main(int argc, char** argv) {
     net.Infer(in, logits.data(), value.data(), h.data(), cs.data());
   };
   Adam adam(net.buffer_size());
+  net.ZeroGrads();  // BackwardAndStep keeps it zero between steps
   auto train = [&](int B, int L) {
     SeqBatch in;
     in.num_seqs = B, in.seq_len = L, in.obs = obs.data(), in.h0 = h.data(), in.c0 = cs.data();
     net.TrainForward(in, logits.data(), value.data());
-    net.TrainBackward(dl.data(), dv.data());
-    // clip to norm 0.5 inside Adam's pass, which also clears the grads for the next step
-    const float norm = colonsim::nn::GradNorm(net.grads(), net.buffer_size());
-    adam.Step(net.params(), net.grads(), 1e-5f, threads, colonsim::nn::ClipScale(norm, 0.5f), true);
+    colonsim::rl::BackwardAndStep(&net, &adam, dl.data(), dv.data(), 1e-5f, 0.5f);
   };
   auto row = [&](const char* name, const std::function<void()>& f, int samples) {
     if (only.empty() || only == name) std::printf("%s %.1f\n", name, Rate(f, samples, seconds));

@@ -1,7 +1,10 @@
 // N ColonEnvs stepped together on T worker threads, each thread owning its
 // envs (and so their OSMesa contexts) for their whole life. Finished envs
 // reset themselves with their next episode seed, so a batch always holds N
-// live episodes; what ended is reported in the step's dones and ends.
+// live episodes; what ended is reported in the step's terminated / truncated
+// flags (as Gymnasium and envpool separate them) and ends. A truncated
+// episode's last observation is kept, since a learner bootstraps from its
+// value.
 #ifndef COLONSIM_ENV_VEC_ENV_H_
 #define COLONSIM_ENV_VEC_ENV_H_
 
@@ -36,7 +39,8 @@ class VecEnv {
   // starts episode 0 of every env
   void Reset();
   // one step of every env; an env that ends is reset (auto-reset) and its
-  // observation is the new episode's first; its final info is in last_info
+  // observation is the new episode's first; its final info is in last_info,
+  // and if the time limit ended it, its final observation in final_observation
   void Step(const std::vector<Action>& actions);
 
   // ---------------------------------- results --------------------------------
@@ -45,8 +49,19 @@ class VecEnv {
   // N frames, H x W x 3 each, contiguous
   const std::vector<uint8_t>& observations() const { return observations_; }
   const std::vector<double>& rewards() const { return rewards_; }
+  // per env, about the last step: the episode reached a terminal state
+  // (caecum, back at the start, failure); the time limit cut it
+  // (EndReason::kHorizon), so the state it stopped in still has a future;
+  // either of the two
+  const std::vector<uint8_t>& terminated() const { return terminated_; }
+  const std::vector<uint8_t>& truncated() const { return truncated_; }
   const std::vector<uint8_t>& dones() const { return dones_; }
   const std::vector<EndReason>& ends() const { return ends_; }
+  // env i's last observation (H x W x 3) of the episode the last step
+  // truncated; valid only where truncated()[i]
+  const uint8_t* final_observation(int i) const {
+    return &final_observations_[static_cast<size_t>(i) * frame_bytes_];
+  }
   // the current info of env i, and its info at the end of its last episode
   const EnvInfo& info(int i) const { return envs_[i]->info(); }
   const EnvInfo& last_info(int i) const { return last_info_[i]; }
@@ -67,8 +82,9 @@ class VecEnv {
   std::vector<int> owner_;  // worker of each env
   std::vector<uint8_t> observations_;
   std::vector<double> rewards_;
-  std::vector<uint8_t> dones_;
+  std::vector<uint8_t> terminated_, truncated_, dones_;
   std::vector<EndReason> ends_;
+  std::vector<uint8_t> final_observations_;  // [N, frame], written only on truncation
   std::vector<EnvInfo> last_info_;
   std::vector<int64_t> episode_;
   uint64_t run_seed_;

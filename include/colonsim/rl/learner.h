@@ -1,6 +1,7 @@
 // PPO's gradient step: epochs of minibatches over one rollout buffer. It
 // reads the buffer and writes the network, nothing else (a data-parallel
-// version would all-reduce the gradient between TrainBackward and Adam).
+// version would all-reduce the gradient between the backward and Adam's
+// step, both in BackwardAndStep, gradient_step.h).
 #ifndef COLONSIM_RL_LEARNER_H_
 #define COLONSIM_RL_LEARNER_H_
 

@@ -27,7 +27,9 @@ struct RolloutBuffer {
   nn::Buffer<float> logp;           // [E*T] log-prob of the actions under the collecting policy
   nn::Buffer<float> values;         // [E*T]
   nn::Buffer<float> rewards;        // [E*T]
-  std::vector<uint8_t> dones;        // [E*T] the episode ended with this step
+  std::vector<uint8_t> terminated;   // [E*T] the episode reached a terminal state with this step
+  std::vector<uint8_t> truncated;    // [E*T] the env's time limit cut the episode after this step
+  nn::Buffer<float> final_values;   // [E*T] where truncated: value of the state it stopped in; else 0
   std::vector<uint8_t> starts;       // [E*T] the episode began at this step
   nn::Buffer<float> advantages;     // [E*T] GAE
   nn::Buffer<float> returns;        // [E*T] advantages + values
@@ -37,10 +39,16 @@ struct RolloutBuffer {
   void Allocate(int e, int t, int l, int b, int h, int frame);
   int samples() const { return num_envs * horizon; }
   int sequences() const { return samples() / seq_len; }
+  // the episode ended with step s, either way
+  bool done(int s) const { return terminated[s] || truncated[s]; }
 };
 
 // generalised advantage estimation over each env's steps (Schulman et al.
-// 2016); an episode end cuts the recursion; the horizon is an end too
+// 2016). The value after step s bootstraps the step's TD error: the next
+// step's value, `bootstrap` after the rollout's last step, `final_values`
+// after a truncation (the time limit stops the episode, not its future),
+// nothing after a terminal state. The advantage recursion stops at any
+// episode end, as the next step belongs to another episode.
 void ComputeGae(double gamma, double lambda, RolloutBuffer* buffer);
 
 // an episode that ended during collection
@@ -60,6 +68,7 @@ class RolloutCollector {
   // resets every env and the recurrent state (a run's start, or a resume)
   void Restart();
   // fills obs..bootstrap of `buffer` with time_horizon steps of every env
+  // (all but advantages and returns)
   void Collect(RolloutBuffer* buffer);
   // episodes finished since the last call
   std::vector<EpisodeStat> TakeFinished();
@@ -71,7 +80,15 @@ class RolloutCollector {
   void reset_infer_seconds() { infer_s_ = 0; }
 
  private:
+  // one step of every env's policy on `obs`, advancing the memory (zeroed
+  // first where an episode starts)
   void Infer(const uint8_t* obs);
+  // final_values of step t: the value of each truncated env's final
+  // observation under the memory its episode had reached (one inference for
+  // those envs only, none when no env was truncated)
+  void ValueOfTruncated(int t, RolloutBuffer* buffer);
+  // net_->Infer, its time added to infer_seconds
+  void TimedInfer(const nn::SeqBatch& in, float* logits, float* value, float* h_out, float* c_out);
 
   env::VecEnv* envs_;
   nn::Net* net_;
@@ -81,6 +98,11 @@ class RolloutCollector {
   std::vector<int32_t> prev_;       // [E, B]
   std::vector<uint8_t> start_;      // [E] the current observation begins an episode
   std::vector<env::Action> actions_;
+  // the truncated envs' batch for ValueOfTruncated, sized for all E
+  std::vector<int> truncated_envs_;
+  std::vector<uint8_t> final_obs_;
+  std::vector<int32_t> final_prev_;
+  nn::Buffer<float> final_h_, final_c_, final_logits_, final_value_;
   std::vector<double> ep_return_;
   std::vector<int> ep_len_;
   std::vector<EpisodeStat> finished_;

@@ -1,0 +1,30 @@
+// One optimiser step of PPO's update, the part CleanRL writes as
+//   optimizer.zero_grad(); loss.backward(); clip_grad_norm_(...); optimizer.step()
+// The learner runs it on every minibatch and bench_nn times it, so the two
+// measure and run the same code. Only nn is needed (bench_nn links nn alone).
+#ifndef COLONSIM_RL_GRADIENT_STEP_H_
+#define COLONSIM_RL_GRADIENT_STEP_H_
+
+#include "colonsim/nn/net.h"
+#include "colonsim/nn/optim.h"
+
+namespace colonsim::rl {
+
+// Backpropagates dLoss/dlogits and dLoss/dvalues of the last TrainForward
+// into the net's gradient, clips its global L2 norm to max_grad_norm (as
+// torch.nn.utils.clip_grad_norm_) and takes one Adam step. The clip factor is
+// applied inside Adam's pass over the parameters, and that pass also clears
+// the gradient, so the gradient is zero again for the next call: zero it once
+// (net->ZeroGrads()) before the first. Returns the norm before clipping.
+inline float BackwardAndStep(nn::Net* net, nn::Adam* adam, const float* dlogits, const float* dvalues,
+                             float learning_rate, float max_grad_norm) {
+  net->TrainBackward(dlogits, dvalues);
+  const float norm = nn::GradNorm(net->grads(), net->buffer_size());
+  adam->Step(net->params(), net->grads(), learning_rate, net->num_threads(), nn::ClipScale(norm, max_grad_norm),
+             /*zero_grads=*/true);
+  return norm;
+}
+
+}  // namespace colonsim::rl
+
+#endif  // COLONSIM_RL_GRADIENT_STEP_H_
