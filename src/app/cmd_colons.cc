@@ -29,6 +29,19 @@ void PrintIntake(const geometry::IntakeReport& r) {
   std::printf("closed_after_repair: %s\n", r.closed ? "true" : "false");
 }
 
+void PrintInsufflation(const geometry::InsufflationReport& r) {
+  std::printf("insufflated: %s\n", r.applied ? "true" : "false (already inflated)");
+  std::printf("radius_before_p10_median_p90_mm: %.1f %.1f %.1f\n", r.before.p10_mm, r.before.median_mm,
+              r.before.p90_mm);
+  if (!r.applied) return;
+  std::printf("radius_after_p10_median_p90_mm: %.1f %.1f %.1f\n", r.after.p10_mm, r.after.median_mm,
+              r.after.p90_mm);
+  std::printf("max_growth_mm: %.1f\n", r.max_growth_mm);
+  std::printf("held_back_vertices: %d by loops, %d by bends\n", r.clearance_limited_vertices,
+              r.bend_limited_vertices);
+  std::printf("min_loop_gap_mm: %.1f before, %.1f after\n", r.min_loop_gap_before_mm, r.min_loop_gap_after_mm);
+}
+
 }  // namespace
 
 void AddColonsCommand(CLI::App& app) {
@@ -83,6 +96,7 @@ void AddColonsCommand(CLI::App& app) {
     const auto s = geometry::ComputeStats(m);
     std::printf("name: %s\n", m.name.c_str());
     PrintIntake(report.intake);
+    PrintInsufflation(report.insufflation);
     std::printf("centerline_mm: %.1f\n", s.centerline_mm);
     std::printf("acute_bends: %d\n", s.acute_bends);
     std::printf("radius_median_mm: %.1f\n", s.radius_median_mm);
@@ -115,6 +129,7 @@ void AddColonsCommand(CLI::App& app) {
     const auto m = geometry::LoadNamedColon(ins->path, ins->centerline, {}, &report);
     geometry::SaveColon(m, ins->out);
     PrintIntake(report.intake);
+    PrintInsufflation(report.insufflation);
     std::printf("written: %s/%s.ply\n", ins->out.c_str(), m.name.c_str());
   });
 }

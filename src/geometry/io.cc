@@ -209,6 +209,7 @@ ColonModel LoadColon(const std::string& mesh_path, const std::string& centerline
   if (fs::exists(lm)) model.landmarks = LoadLandmarksCsv(lm);
   CheckCenterlineInside(model, cl);
   FinalizeColon(model);
+  if (options.insufflation.enabled) done.insufflation = Insufflate(model, options.insufflation);
   if (report) *report = done;
   return model;
 }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "colonsim/geometry/colon.h"
+#include "colonsim/geometry/insufflate.h"
 #include "colonsim/geometry/intake.h"
 
 namespace colonsim::geometry {
@@ -13,17 +14,19 @@ namespace colonsim::geometry {
 // how a colon is taken in: mesh repair, then insufflation
 struct LoadOptions {
   IntakeConfig intake;
+  InsufflationConfig insufflation;
   bool operator==(const LoadOptions&) const = default;
 };
 
 // what loading did to the mesh
 struct LoadReport {
   IntakeReport intake;
+  InsufflationReport insufflation;
 };
 
 // loads a mesh and its centreline (default: <stem>_centerline.csv beside the
 // mesh) and landmarks (<stem>_landmarks.csv, optional), repairs the mesh
-// (intake.h); validates everything and throws colonsim::Error naming the file
+// (intake.h) and insufflates a collapsed colon (insufflate.h); validates everything and throws colonsim::Error naming the file
 // and the problem; `report` (may be null) receives what was done
 ColonModel LoadColon(const std::string& mesh_path, const std::string& centerline_path = "",
                      const LoadOptions& options = {}, LoadReport* report = nullptr);
