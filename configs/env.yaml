@@ -31,6 +31,7 @@ rule_based:
 oracle:                         # controller oracle: privileged, certifies a colon can be traversed
   lookahead_mm: 30              # mm, steers at the centreline this far ahead of the tip (ours, as the simulated user)
   deadband_deg: 3               # deg, leaves smaller angles alone (ours)
+  insert_cone_deg: 20           # deg, inserts while the centreline ahead is this close to the view axis: the paper's insertion rule with the true lumen (ours)
 policy:                         # controller policy:PATH (eval, supervise, teleop)
   deterministic: false          # -, act by each branch's most likely action instead of sampling it (ours; ML-Agents samples at inference by default)
 supervision:                    # colonsim supervise / teleop: the paper's protocol (simulated user: supervise)

@@ -26,6 +26,7 @@ wall:
   patch_half_window_mm: 70       # mm, arc simulated each side of the capsule (ours)
   patch_recentre_mm: 20          # mm, rebuild the patch when the capsule moves this far (ours)
   pinned_band_mm: 8              # mm, kinematic outer band of the patch (ours)
+  patch_reach_mm: 55             # mm, nodes this near the capsule join the patch whatever their arc: a neighbouring loop's wall (ours)
   relax_time_s: 0.05             # s, nodes outside the patch return to rest with this time constant (ours)
   margin_mm: 0.5                 # mm, Bullet soft-body margin (ours; Bullet default 0.25 units)
   sdf_voxel_mm: 5.0              # mm, Bullet sparse SDF voxel (ours; Bullet default 0.25 units)

@@ -33,16 +33,14 @@ OracleConfig OracleConfigFromYaml(const Config& cfg) {
   OracleConfig c;
   c.lookahead_mm = cfg.GetDouble("lookahead_mm", c.lookahead_mm, 1, 500);
   c.deadband_deg = cfg.GetDouble("deadband_deg", c.deadband_deg, 0, 45);
+  c.insert_cone_deg = cfg.GetDouble("insert_cone_deg", c.insert_cone_deg, 1, 90);
   return c;
 }
 
-env::Action SteerAtCenterline(const env::ColonEnv& env, double lookahead_mm, double deadband_deg) {
-  const env::EnvInfo& info = env.info();
-  const auto& cl = env.model().centerline;
-  const Eigen::Vector3d target = cl.PointAt(std::min(info.arc_mm + lookahead_mm, cl.length_mm()));
-  const Eigen::Vector3d d = target - info.tip.position_mm;
-  const double ex = std::atan2(d.dot(info.tip.Right()), d.dot(info.tip.Forward()));
-  const double ey = std::atan2(d.dot(info.tip.Down()), d.dot(info.tip.Forward()));
+env::Action SteerAt(const geometry::Pose& tip, const Eigen::Vector3d& target_mm, double deadband_deg) {
+  const Eigen::Vector3d d = target_mm - tip.position_mm;
+  const double ex = std::atan2(d.dot(tip.Right()), d.dot(tip.Forward()));
+  const double ey = std::atan2(d.dot(tip.Down()), d.dot(tip.Forward()));
   const double dead = deadband_deg * M_PI / 180.0;
   env::Action a;
   a.yaw = ex > dead ? 1 : ex < -dead ? -1 : 0;
@@ -50,8 +48,30 @@ env::Action SteerAtCenterline(const env::ColonEnv& env, double lookahead_mm, dou
   return a;
 }
 
+env::Action SteerAtCenterline(const env::ColonEnv& env, double lookahead_mm, double deadband_deg) {
+  const env::EnvInfo& info = env.info();
+  const auto& cl = env.model().centerline;
+  return SteerAt(info.tip, cl.PointAt(std::min(info.arc_mm + lookahead_mm, cl.length_mm())), deadband_deg);
+}
+
 env::Action OracleController::ActOn(const env::ColonEnv& env) {
-  return SteerAtCenterline(env, config_.lookahead_mm, config_.deadband_deg);
+  constexpr int kTrackWindow = 6;  // segments (a CT centreline: ~1 mm each) searched around the last one
+  const env::EnvInfo& info = env.info();
+  const auto& cl = env.model().centerline;
+  // the first step, and after the world moved the capsule back: from the env's projection
+  geometry::CenterlineProjection here;
+  if (segment_ >= 0) here = cl.ProjectNear(info.tip.position_mm, segment_, kTrackWindow);
+  if (segment_ < 0 || here.distance_mm > 2.0 * env.model().RestRadiusAt(here.arc_mm) + 10.0)
+    here = cl.ProjectNear(cl.PointAt(info.arc_mm), 0, static_cast<int>(cl.points_mm().size()));
+  segment_ = here.segment;
+  const Eigen::Vector3d target = cl.PointAt(std::min(here.arc_mm + config_.lookahead_mm, cl.length_mm()));
+  env::Action a = SteerAt(info.tip, target, config_.deadband_deg);
+  // the paper's rule, insert while the lumen is seen, with the true lumen:
+  // the centreline ahead lies within the view's central cone
+  const Eigen::Vector3d d = target - info.tip.position_mm;
+  const double off_deg = std::acos(std::clamp(d.normalized().dot(info.tip.Forward()), -1.0, 1.0)) * 180.0 / M_PI;
+  a.insertion = off_deg <= config_.insert_cone_deg ? env::Action::Insertion::kPush : env::Action::Insertion::kHold;
+  return a;
 }
 
 env::Action RandomController::Act(const Image&, const vision::Lumen&) {

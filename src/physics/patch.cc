@@ -34,6 +34,21 @@ void World::Impl::ReservePatchCapacity() {
     max_patch_triangles =
         std::max(max_patch_triangles, static_cast<int>((tri_corners[j] - tri_corners[k]) / 3));
   }
+  // and the nodes near the capsule from other arcs (a neighbouring loop):
+  // at most those within the reach of any node, sampled, with a margin (a
+  // patch past the reserve still works: its buffers grow)
+  if (cfg.wall.patch_reach_mm > 0) {
+    int near_max = 0;
+    for (int k = 0; k < n; k += 4) {
+      int count = 0;
+      wall.ForNodesNear(wall.rest_mm[k], cfg.wall.patch_reach_mm, [&count](int) { ++count; });
+      near_max = std::max(near_max, count);
+    }
+    near_max = near_max + near_max / 8 + 16;
+    max_patch_nodes += near_max;
+    max_patch_links += 4 * near_max;
+    max_patch_triangles += 3 * near_max;
+  }
   patch_nodes.reserve(max_patch_nodes);
   old_patch_nodes.reserve(max_patch_nodes);
   dynamic_local.reserve(max_patch_nodes);
@@ -100,6 +115,27 @@ void World::Impl::BuildPatch(double center_arc) {
     role[g] = dynamic ? NodeRole::kDynamic : NodeRole::kPinned;
     if (dynamic) dynamic_local.push_back(local[g]);
     patch_nodes.push_back(g);
+  }
+  // nodes near the capsule that the window missed: another part of the colon
+  // lying against this one; the rim of that piece is pinned like the band
+  if (ws.patch_reach_mm > 0) {
+    const Eigen::Vector3d c = ReadCapsule().center;
+    const size_t first_extra = patch_nodes.size();
+    wall.ForNodesNear(c, ws.patch_reach_mm, [&](int g) {
+      if (local[g] >= 0) return;
+      local[g] = 0;  // claimed; numbered below, in index order
+      patch_nodes.push_back(g);
+    });
+    std::sort(patch_nodes.begin() + first_extra, patch_nodes.end());
+    const double inner2 = std::pow(std::max(0.0, ws.patch_reach_mm - band), 2);
+    for (size_t i = first_extra; i < patch_nodes.size(); ++i) {
+      const int g = patch_nodes[i];
+      const bool dynamic = (wall.rest_mm[g] - c).squaredNorm() < inner2 && wall.mass_kg[g] > 0;
+      local[g] = static_cast<int>(i);
+      role[g] = dynamic ? NodeRole::kDynamic : NodeRole::kPinned;
+      if (dynamic) dynamic_local.push_back(local[g]);
+    }
+    patch_center_mm = c;
   }
   for (int g : old_patch_nodes) {
     if (role[g] == NodeRole::kDynamic) continue;

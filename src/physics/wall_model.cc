@@ -128,6 +128,26 @@ WallModel BuildWallModel(const geometry::ColonModel& model, const WallSpec& spec
     w.omega2[i] = support * anchor / density_kg_mm2;
   }
 
+  // the spatial grid: counting sort of the nodes by cell
+  Eigen::Vector3d lo = w.rest_mm[0], hi = lo;
+  for (const auto& p : w.rest_mm) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  w.grid_origin = lo;
+  for (int k = 0; k < 3; ++k)
+    w.grid_size[k] = std::max(1, static_cast<int>(std::floor((hi[k] - lo[k]) / w.grid_cell_mm)) + 1);
+  auto cell = [&w](const Eigen::Vector3d& p) {
+    Eigen::Vector3i c;
+    for (int k = 0; k < 3; ++k)
+      c[k] = std::clamp(static_cast<int>(std::floor((p[k] - w.grid_origin[k]) / w.grid_cell_mm)), 0,
+                        w.grid_size[k] - 1);
+    return (c[0] * w.grid_size[1] + c[1]) * w.grid_size[2] + c[2];
+  };
+  w.grid_start.assign(static_cast<size_t>(w.grid_size.prod()) + 1, 0);
+  for (const auto& p : w.rest_mm) ++w.grid_start[cell(p) + 1];
+  for (size_t c = 1; c < w.grid_start.size(); ++c) w.grid_start[c] += w.grid_start[c - 1];
+  w.grid_nodes.resize(n);
+  std::vector<int> fill(w.grid_start.begin(), w.grid_start.end() - 1);
+  for (int i = 0; i < n; ++i) w.grid_nodes[fill[cell(w.rest_mm[i])]++] = i;
+
   w.by_arc = SortedByArc(w.arc_mm);
   w.sorted_arc_mm.resize(n);
   for (int k = 0; k < n; ++k) w.sorted_arc_mm[k] = w.arc_mm[w.by_arc[k]];

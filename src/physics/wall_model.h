@@ -6,6 +6,8 @@
 #define COLONSIM_PHYSICS_WALL_MODEL_H_
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <utility>
 #include <vector>
 
@@ -28,7 +30,34 @@ struct WallModel {
   std::vector<int> by_arc;                // node indices sorted by arc (ties by index)
   std::vector<double> sorted_arc_mm;      // arc_mm[by_arc[k]]
 
+  // rest positions binned in a uniform grid (cell grid_cell_mm), for the
+  // nodes near a point whatever their arc
+  double grid_cell_mm = 15;
+  Eigen::Vector3d grid_origin = Eigen::Vector3d::Zero();
+  Eigen::Vector3i grid_size = Eigen::Vector3i::Ones();
+  std::vector<int> grid_start;  // cell c holds grid_nodes[grid_start[c] .. grid_start[c + 1])
+  std::vector<int> grid_nodes;
+
   int size() const { return static_cast<int>(rest_mm.size()); }
+  // calls f(node) for every node whose rest position lies within radius of p
+  template <class F>
+  void ForNodesNear(const Eigen::Vector3d& p, double radius_mm, F&& f) const {
+    const Eigen::Vector3d lo = (p - grid_origin).array() / grid_cell_mm - radius_mm / grid_cell_mm;
+    const Eigen::Vector3d hi = (p - grid_origin).array() / grid_cell_mm + radius_mm / grid_cell_mm;
+    Eigen::Vector3i a, b;
+    for (int k = 0; k < 3; ++k) {
+      a[k] = std::max(0, static_cast<int>(std::floor(lo[k])));
+      b[k] = std::min(grid_size[k] - 1, static_cast<int>(std::floor(hi[k])));
+    }
+    const double r2 = radius_mm * radius_mm;
+    for (int x = a[0]; x <= b[0]; ++x)
+      for (int y = a[1]; y <= b[1]; ++y)
+        for (int z = a[2]; z <= b[2]; ++z) {
+          const int c = (x * grid_size[1] + y) * grid_size[2] + z;
+          for (int i = grid_start[c]; i < grid_start[c + 1]; ++i)
+            if ((rest_mm[grid_nodes[i]] - p).squaredNorm() <= r2) f(grid_nodes[i]);
+        }
+  }
   // positions k in by_arc whose arc lies in [lo, hi): [first, last)
   std::pair<int, int> ArcRange(double lo_mm, double hi_mm) const;
 };

@@ -13,7 +13,10 @@
 namespace colonsim::physics {
 namespace {
 
-constexpr int kProjectWindow = 60;     // centreline segments searched around the hint
+// centreline segments searched around the hint: the capsule moves well under
+// a segment per step, and a wider window lets the projection of its centre
+// walk onto a neighbouring loop's centreline where the two are about as near
+constexpr int kProjectWindow = 10;
 constexpr int kRecoverWindow = 10;     // segments searched around the last safe place
 constexpr double kRestEpsMm = 1e-3;    // a kinematic node this close to rest is at rest
 
@@ -365,7 +368,12 @@ void World::Reset(const geometry::Pose& tip) {
   w.WriteCapsule(center, q);
   w.lead_mm.setZero();
   w.lead_rad.setZero();
-  const geometry::CenterlineProjection pc = w.model.centerline.Project(center);
+  // where the capsule is along the colon: from the camera point, which a
+  // Reset puts in the lumen (the centre, a body length behind it, can lie
+  // nearer another loop's centreline), then followed back to the centre
+  const auto& cl = w.model.centerline;
+  const geometry::CenterlineProjection at_tip = cl.Project(tip.position_mm);
+  const geometry::CenterlineProjection pc = cl.ProjectNear(center, at_tip.segment, kProjectWindow);
   w.hint_segment = w.safe_segment = pc.segment;
   w.BuildPatch(pc.arc_mm);
   w.ResolveContacts(false);
@@ -410,7 +418,8 @@ void World::Step(const TipCommand& cmd, double dt_s) {
   const geometry::CenterlineProjection pc =
       w.model.centerline.ProjectNear(s.center, w.hint_segment, kProjectWindow);
   w.hint_segment = pc.segment;
-  if (std::abs(pc.arc_mm - w.patch_center_arc) > w.cfg.wall.patch_recentre_mm) {
+  if (std::abs(pc.arc_mm - w.patch_center_arc) > w.cfg.wall.patch_recentre_mm ||
+      (w.cfg.wall.patch_reach_mm > 0 && (s.center - w.patch_center_mm).norm() > w.cfg.wall.patch_recentre_mm)) {
     w.BuildPatch(pc.arc_mm);
   }
   w.time_s += dt_s;

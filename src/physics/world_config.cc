@@ -46,6 +46,7 @@ WorldConfig FromConfig(const Config& config) {
       l.GetDouble("patch_half_window_mm", wa.patch_half_window_mm, 30, 2000);
   wa.patch_recentre_mm = l.GetDouble("patch_recentre_mm", wa.patch_recentre_mm, 1, 500);
   wa.pinned_band_mm = l.GetDouble("pinned_band_mm", wa.pinned_band_mm, 0, 100);
+  wa.patch_reach_mm = l.GetDouble("patch_reach_mm", wa.patch_reach_mm, 0, 500);
   wa.relax_time_s = l.GetDouble("relax_time_s", wa.relax_time_s, 1e-3, 10);
   wa.margin_mm = l.GetDouble("margin_mm", wa.margin_mm, 0.01, 10);
   wa.sdf_voxel_mm = l.GetDouble("sdf_voxel_mm", wa.sdf_voxel_mm, 0.1, 100);

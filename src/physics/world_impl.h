@@ -109,6 +109,7 @@ struct World::Impl {
   std::vector<int> patch_triangle_ids;           // their mesh triangle indices
   std::vector<unsigned char> in_patch;           // per mesh triangle
   double patch_center_arc = 0;
+  Eigen::Vector3d patch_center_mm = Eigen::Vector3d::Zero();  // the capsule centre the patch was built at
   long rebuilds = 0;
   std::vector<int> contact_candidates;  // scratch of ResolveContacts
   std::vector<int> old_patch_nodes;     // scratch of BuildPatch

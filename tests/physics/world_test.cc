@@ -94,9 +94,10 @@ geometry::ColonModel Hairpin() {
 }
 
 TEST(WorldTest, PushingTowardsANeighbouringLoopNeverEntersIt) {
-  // the capsule pushes from the second leg towards the first at full force;
-  // the first leg's wall is far along the centreline (not simulated with
-  // the capsule's patch), yet no step ends with the capsule in it
+  // the capsule pushes from the second leg towards the first at full force:
+  // the first leg's wall, far along the centreline, joins the patch as the
+  // capsule comes near and is pushed in turn; no step ends with the capsule
+  // in the first leg's lumen (y < 20 at rest)
   const geometry::ColonModel hairpin = Hairpin();
   World w(hairpin, WorldConfig{});
   geometry::Pose p;
@@ -105,15 +106,16 @@ TEST(WorldTest, PushingTowardsANeighbouringLoopNeverEntersIt) {
   w.Reset(p);
   TipCommand push;
   push.insertion_mm_s = 20;
+  double peak_mm = 0;
   for (int i = 0; i < 150; ++i) {
     w.Step(push, kDt);
+    peak_mm = std::max(peak_mm, w.wall().max_displacement_mm);
     const Eigen::Vector3d c = w.capsule_center_mm();
-    ASSERT_GT(c.y(), 25.0) << "step " << i << ": in the first leg at " << c.transpose();
+    ASSERT_GT(c.y(), 20.0) << "step " << i << ": in the first leg at " << c.transpose();
     ASSERT_TRUE(testing::InsideSurface(hairpin.mesh, w.surface_vertices_mm(), c)) << "step " << i;
-    ASSERT_NEAR(c.x(), 200.0, 30.0) << "step " << i;
   }
-  // it got there: the front met the first leg and was held back there
-  EXPECT_GT(w.wall().escapes, 0);
+  // it got there: the walls were pushed (then it slid off along them)
+  EXPECT_GT(peak_mm, 10.0);
 }
 
 TEST(WorldTest, AnEscapeAtSpeedThroughAThinWallIsUndoneAtOnce) {

@@ -70,21 +70,25 @@ class RandomController : public Controller {
 struct OracleConfig {
   double lookahead_mm = 30;  // steers at the centreline this far ahead of the tip (ours, as the simulated user)
   double deadband_deg = 3;   // leaves smaller angles alone (ours)
+  double insert_cone_deg = 20;  // inserts while the centreline ahead is this close to the view axis (ours)
   bool operator==(const OracleConfig&) const = default;
 };
 OracleConfig OracleConfigFromYaml(const Config& cfg);
 
-// one discrete step per axis turning the view towards the centreline point
-// `lookahead_mm` ahead of the tip's arc (the oracle and the simulated user)
+// one discrete step per axis turning the view towards `target_mm` (the
+// oracle and the simulated user steer at the centreline ahead)
+env::Action SteerAt(const geometry::Pose& tip, const Eigen::Vector3d& target_mm, double deadband_deg);
+// the simulated user's target: the centreline `lookahead_mm` past the tip's arc
 env::Action SteerAtCenterline(const env::ColonEnv& env, double lookahead_mm, double deadband_deg);
 
 // privileged: steers at the centreline ahead and inserts under the paper's
-// rule (while the lumen is detected); independent of the policy's perception,
-// so its success certifies that the world lets a colon be traversed
+// rule, insert while the lumen is seen, with the true lumen (the centreline
+// ahead near the view axis) instead of the detector's; independent of
+// perception, so its success certifies that the world lets a colon be traversed
 class OracleController : public Controller {
  public:
   explicit OracleController(const OracleConfig& config) : config_(config) {}
-  void Reset(uint64_t) override {}
+  void Reset(uint64_t) override { segment_ = -1; }
   // it needs the env: with a frame alone it holds still
   env::Action Act(const Image&, const vision::Lumen&) override { return {}; }
   env::Action ActOn(const env::ColonEnv& env) override;
@@ -92,6 +96,10 @@ class OracleController : public Controller {
 
  private:
   OracleConfig config_;
+  // where along the centreline it is, tracked step by step in a small
+  // window: a CT centreline kinks in a wide lumen, so the nearest point of
+  // the whole line can jump by centimetres while the tip moves a millimetre
+  int segment_ = -1;
 };
 
 //------------------------------------ policy -----------------------------------

@@ -26,6 +26,7 @@
 //     patch_half_window_mm: 70       # mm of arc simulated each side of the capsule (ours)
 //     patch_recentre_mm: 20          # mm, patch rebuild distance (ours)
 //     pinned_band_mm: 8              # mm, kinematic outer band of the patch (ours)
+//     patch_reach_mm: 55             # mm, nodes this near the capsule join the patch, any arc (ours)
 //     relax_time_s: 0.05             # s, nodes outside the patch back to rest (ours)
 //     margin_mm: 0.5                 # mm, Bullet soft-body margin (ours; Bullet default 0.25 units)
 //     sdf_voxel_mm: 5.0              # mm, Bullet sparse SDF voxel (ours)

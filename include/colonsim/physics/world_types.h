@@ -51,6 +51,9 @@ struct WallSpec {
   double patch_half_window_mm = 70;   // nodes within this arc of the capsule are simulated
   double patch_recentre_mm = 20;      // rebuild the patch when the capsule moves this far
   double pinned_band_mm = 8;          // outer band of the patch held kinematically
+  double patch_reach_mm = 55;         // nodes this close to the capsule join the patch whatever their arc:
+                                      // a neighbouring loop's wall (capsule half-length + radius + the
+                                      // recentre distance + the band)
   double relax_time_s = 0.05;         // time constant of nodes outside the patch back to rest
   double margin_mm = 0.5;             // Bullet soft-body collision margin (Bullet's default 0.25 units)
   double sdf_voxel_mm = 5.0;          // Bullet sparse SDF voxel (default 0.25 units)
