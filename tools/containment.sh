@@ -14,7 +14,7 @@ out=${1:?usage: tools/containment.sh OUT [STEPS] [COLONS] [CONTROLLERS]}
 steps=${2:-100000}
 colons=${3:-../shared/data/ct00090.ply,../shared/data/ct00020.ply,../shared/data/ct00060.stl,C0,C1,C2,C3}
 controllers=${4:-random,rule-based,policy:assets/policies/dvc_c0.ckpt}
-bin=build/src/app/colonsim
+bin=${COLONSIM_BIN:-build/src/app/colonsim}
 threads=$(nproc)
 mkdir -p "$out"
 IFS=, read -ra colon_list <<< "$colons"

@@ -39,8 +39,8 @@ void AddBenchCommand(CLI::App& app) {
   w->add_option("--steps", a->steps, "control steps (1/30 s)")->check(CLI::Range(10, 1000000))->capture_default_str();
   w->add_option("--config", a->config, "YAML config (physics, camera, lumen sections)");
   w->callback([a] {
-    const auto model = geometry::LoadNamedColon(a->colon);
     const Config root = LoadOrDefault(a->config);
+    const auto model = geometry::LoadNamedColon(a->colon, "", geometry::FromConfig(root.Section("colon")));
     const auto env_config = env::EnvConfigFromYaml(root);
     ReadWholeConfig(root);
     root.CheckAllUsed();
@@ -106,8 +106,9 @@ void AddBenchCommand(CLI::App& app) {
   e->add_option("--steps", a->steps, "steps per env")->check(CLI::Range(10, 1000000))->capture_default_str();
   e->add_option("--config", a->config, "YAML config");
   e->callback([a] {
-    const auto model = std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon(a->colon));
     const Config root = LoadOrDefault(a->config);
+    const auto model = std::make_shared<const geometry::ColonModel>(
+        geometry::LoadNamedColon(a->colon, "", geometry::FromConfig(root.Section("colon"))));
     const auto env_config = env::EnvConfigFromYaml(root);
     ReadWholeConfig(root);
     root.CheckAllUsed();

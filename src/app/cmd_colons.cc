@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "colonsim/app/commands.h"
+#include "colonsim/app/evaluation.h"
 #include "colonsim/app/plots.h"
 #include "colonsim/geometry/generator.h"
 #include "colonsim/geometry/io.h"
@@ -12,6 +13,13 @@
 
 namespace colonsim::app {
 namespace {
+
+// the colon: section of --config (default configs/env.yaml)
+geometry::LoadOptions ColonOptions(const std::string& config_path) {
+  const Config root = LoadRootConfig(config_path);
+  const geometry::LoadOptions options = geometry::FromConfig(root.Section("colon"));
+  return options;
+}
 
 void PrintIntake(const geometry::IntakeReport& r) {
   std::printf("input_vertices: %d\n", r.input_vertices);
@@ -83,16 +91,17 @@ void AddColonsCommand(CLI::App& app) {
   });
 
   struct InfoArgs {
-    std::string path, centerline, plot;
+    std::string path, centerline, plot, config;
   };
   auto info = std::make_shared<InfoArgs>();
   auto* i = colons->add_subcommand("info", "Print a colon's measures as key: value lines");
   i->add_option("path", info->path, "mesh file (PLY, OBJ, STL, ...) or C0..C3")->required();
   i->add_option("--centerline", info->centerline, "centreline CSV (default <stem>_centerline.csv)");
   i->add_option("--plot", info->plot, "also draw the centreline, lumen and landmarks to this PNG");
+  i->add_option("--config", info->config, "YAML config whose colon: section sets intake and insufflation");
   i->callback([info] {
     geometry::LoadReport report;
-    const auto m = geometry::LoadNamedColon(info->path, info->centerline, {}, &report);
+    const auto m = geometry::LoadNamedColon(info->path, info->centerline, ColonOptions(info->config), &report);
     const auto s = geometry::ComputeStats(m);
     std::printf("name: %s\n", m.name.c_str());
     PrintIntake(report.intake);
@@ -115,7 +124,7 @@ void AddColonsCommand(CLI::App& app) {
   });
 
   struct InsufflateArgs {
-    std::string path, centerline, out;
+    std::string path, centerline, out, config;
   };
   auto ins = std::make_shared<InsufflateArgs>();
   auto* n = colons->add_subcommand(
@@ -124,9 +133,10 @@ void AddColonsCommand(CLI::App& app) {
   n->add_option("--centerline", ins->centerline, "centreline CSV (default <stem>_centerline.csv)");
   n->add_option("--out", ins->out, "output folder (gets <name>.ply, <name>_centerline.csv, <name>_landmarks.csv)")
       ->required();
+  n->add_option("--config", ins->config, "YAML config whose colon: section sets intake and insufflation");
   n->callback([ins] {
     geometry::LoadReport report;
-    const auto m = geometry::LoadNamedColon(ins->path, ins->centerline, {}, &report);
+    const auto m = geometry::LoadNamedColon(ins->path, ins->centerline, ColonOptions(ins->config), &report);
     geometry::SaveColon(m, ins->out);
     PrintIntake(report.intake);
     PrintInsufflation(report.insufflation);

@@ -40,8 +40,8 @@ void AddRenderCommand(CLI::App& app) {
   r->add_option("--trajectory", a->trajectory, "take the pose from an eval trajectory CSV (with --row)");
   r->add_option("--row", a->row, "step of --trajectory (0 = first)");
   r->callback([a] {
-    const auto model = geometry::LoadNamedColon(a->colon, a->centerline);
     const Config root = a->config.empty() ? Config() : Config::LoadFile(a->config);
+    const auto model = geometry::LoadNamedColon(a->colon, a->centerline, geometry::FromConfig(root.Section("colon")));
     const auto camera = render::CameraConfigFromYaml(root.Section("camera"));
     const auto lumen_config = vision::LumenConfigFromYaml(root.Section("lumen"));
     ReadWholeConfig(root);

@@ -55,6 +55,7 @@ void ReadWholeConfig(const Config& root) {
   env::EnvConfigFromYaml(root);
   MakeController("rule-based", root);  // the rule_based and policy sections
   control::SupervisionConfigFromYaml(root.Section("supervision"));
+  geometry::FromConfig(root.Section("colon"));
 }
 
 std::vector<std::string> SplitComma(const std::string& s) {
@@ -159,7 +160,7 @@ metrics::Episode RunEpisode(env::ColonEnv& env, control::Controller& controller,
 
 EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomic<bool>* stop) {
   if (req.episodes < 1) throw Error("--episodes " + std::to_string(req.episodes) + ": must be at least 1");
-  const auto model = std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon(req.colon, req.centerline));
+  const auto model = std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon(req.colon, req.centerline, geometry::FromConfig(root.Section("colon"))));
   const env::EnvConfig env_config = env::EnvConfigFromYaml(root);
   // every worker's env and controller is built here, on this thread: a Config
   // (and yaml-cpp under it) must not be read from two threads at once. A bad

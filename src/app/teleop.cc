@@ -178,7 +178,7 @@ void RunTeleop(const TeleopOptions& opt, const Config& root, const std::atomic<b
   if (opt.view_size != 128 && opt.view_size != 1024)
     throw Error("--view " + std::to_string(opt.view_size) + ": use 128 or 1024");
   if (opt.max_steps < 0) throw Error("--max-steps: must be >= 0");
-  const auto model = std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon(opt.colon, ""));
+  const auto model = std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon(opt.colon, "", geometry::FromConfig(root.Section("colon"))));
   env::EnvConfig env_config = env::EnvConfigFromYaml(root);
   if (opt.max_steps > 0) env_config.horizon_steps = std::min(env_config.horizon_steps, opt.max_steps);
   auto controller = MakeController(opt.controller, root);

@@ -192,6 +192,32 @@ Centerline LoadCenterlineCsv(const std::string& path) {
   return c;
 }
 
+LoadOptions FromConfig(const Config& colon_section) {
+  LoadOptions o;
+  const Config in = colon_section.Section("intake");
+  IntakeConfig& i = o.intake;
+  i.weld_tolerance_mm = in.GetDouble("weld_tolerance_mm", i.weld_tolerance_mm, 1e-6, 1.0);
+  i.max_hole_diameter_mm = in.GetDouble("max_hole_diameter_mm", i.max_hole_diameter_mm, 0.0, 1000.0);
+  i.max_triangles_per_mm = in.GetDouble("max_triangles_per_mm", i.max_triangles_per_mm, 1.0, 1e6);
+  const Config ins = colon_section.Section("insufflation");
+  InsufflationConfig& f = o.insufflation;
+  f.enabled = ins.GetBool("enabled", f.enabled);
+  f.inflated_median_mm = ins.GetDouble("inflated_median_mm", f.inflated_median_mm, 0.0, 200.0);
+  f.target_radius_mm = ins.GetDouble("target_radius_mm", f.target_radius_mm, 1.0, 200.0);
+  f.min_gap_mm = ins.GetDouble("min_gap_mm", f.min_gap_mm, 0.0, 50.0);
+  f.neighbour_arc_mm = ins.GetDouble("neighbour_arc_mm", f.neighbour_arc_mm, 1.0, 1000.0);
+  f.facing_min_cos = ins.GetDouble("facing_min_cos", f.facing_min_cos, -1.0, 1.0);
+  f.smoothing_mm = ins.GetDouble("smoothing_mm", f.smoothing_mm, 0.0, 500.0);
+  f.axis_smoothing_mm = ins.GetDouble("axis_smoothing_mm", f.axis_smoothing_mm, 0.0, 200.0);
+  f.bend_window_mm = ins.GetDouble("bend_window_mm", f.bend_window_mm, 0.5, 200.0);
+  f.bend_reach = ins.GetDouble("bend_reach", f.bend_reach, 0.0, 1.0);
+  f.max_dent_slope = ins.GetDouble("max_dent_slope", f.max_dent_slope, 0.01, 10.0);
+  f.surface_smoothing_mm = ins.GetDouble("surface_smoothing_mm", f.surface_smoothing_mm, 0.0, 100.0);
+  f.max_factor = ins.GetDouble("max_factor", f.max_factor, 1.0, 20.0);
+  f.max_repair_passes = ins.GetInt("max_repair_passes", f.max_repair_passes, 0, 100);
+  return o;
+}
+
 ColonModel LoadColon(const std::string& mesh_path, const std::string& centerline_path, const LoadOptions& options,
                      LoadReport* report) {
   ColonModel model;

@@ -129,3 +129,22 @@ TEST_F(IoTest, BadInputNamesFileAndProblem) {
 
 }  // namespace
 }  // namespace colonsim::geometry
+
+namespace colonsim::geometry {
+namespace {
+
+TEST(LoadOptionsTest, ShippedEnvYamlColonSectionIsTheDefaults) {
+  const Config root = Config::LoadFile(std::string(COLONSIM_ROOT) + "/configs/env.yaml");
+  EXPECT_TRUE(FromConfig(root.Section("colon")) == LoadOptions{});
+}
+
+TEST(LoadOptionsTest, ReadsKeysAndRefusesBadValues) {
+  const Config c = Config::LoadString("intake:\n  max_triangles_per_mm: 30\ninsufflation:\n  enabled: false\n", "test");
+  const LoadOptions o = FromConfig(c);
+  EXPECT_EQ(o.intake.max_triangles_per_mm, 30);
+  EXPECT_FALSE(o.insufflation.enabled);
+  EXPECT_THROW(FromConfig(Config::LoadString("insufflation:\n  target_radius_mm: -3\n", "test")), colonsim::Error);
+}
+
+}  // namespace
+}  // namespace colonsim::geometry

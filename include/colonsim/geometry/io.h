@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "colonsim/common/config.h"
 #include "colonsim/geometry/colon.h"
 #include "colonsim/geometry/insufflate.h"
 #include "colonsim/geometry/intake.h"
@@ -17,6 +18,10 @@ struct LoadOptions {
   InsufflationConfig insufflation;
   bool operator==(const LoadOptions&) const = default;
 };
+
+// reads the `colon` section of a run config (intake: and insufflation:, keys
+// as in configs/env.yaml); absent keys keep the defaults of the structs
+LoadOptions FromConfig(const Config& colon_section);
 
 // what loading did to the mesh
 struct LoadReport {
