@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "colonsim/common/error.h"
+#include "colonsim/geometry/surface_index.h"
 
 // How it works. Each vertex is moved within the normal plane of the axis (the
 // centreline smoothed over axis_smoothing_mm) through it: its offset across
@@ -245,19 +246,9 @@ Vec3 ClosestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& 
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
-// whether segment pq passes through triangle abc (Moller-Trumbore)
+// whether segment pq passes through triangle abc
 bool SegmentCrosses(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 d = q - p, e1 = b - a, e2 = c - a, h = d.cross(e2);
-  const double det = e1.dot(h);
-  if (std::abs(det) < 1e-12) return false;
-  const Vec3 s = p - a;
-  const double u = s.dot(h) / det;
-  if (u < 0 || u > 1) return false;
-  const Vec3 g = s.cross(e1);
-  const double v = d.dot(g) / det;
-  if (v < 0 || u + v > 1) return false;
-  const double t = e2.dot(g) / det;
-  return t >= 0 && t <= 1;
+  return RayHitsTriangle(p, q - p, a, b, c, false);
 }
 
 // whether triangles f and g (sharing no corner) at positions `pos` cross: an
