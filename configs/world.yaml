@@ -1,6 +1,6 @@
 # Physical world (src/physics, physics::FromConfig): the physics section's keys, defaults as in
 # include/colonsim/physics/world_types.h. Bullet runs in mm, kg, s. Every key is optional.
-substeps: 4                      # -, Bullet substeps per 1/30 s control step (ours; FACTS: 1-2 per 1/60 s tunnel)
+substeps: 4                      # -, Bullet substeps per 1/30 s control step (ours; 1-2 substeps per 1/60 s let the capsule tunnel)
 capsule:
   mass_kg: 0.020                 # kg, the tip (paper)
   length_mm: 36                  # mm, end to end, caps included (paper)

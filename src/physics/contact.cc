@@ -1,5 +1,5 @@
 // Capsule vs wall contact, ours: Bullet's soft-rigid contact tests nodes only
-// and lets the capsule through (FACTS). We test the capsule's axis segment
+// and lets the capsule through a stretched wall. We test the capsule's axis segment
 // against every wall triangle near it, so a stretched triangle cannot slip
 // over the capsule between its nodes, and push the triangle out position-
 // based (inverse-mass weighted), handing the momentum change to the capsule.

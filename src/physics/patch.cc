@@ -1,6 +1,7 @@
 // The simulated patch of wall around the capsule: a btSoftBody of the mesh
-// nodes within an arc window, its outer band pinned; rest-shape springs; and
-// our own node-vs-capsule contact (Bullet's SDF contact tunnels, see FACTS).
+// nodes within an arc window and near the capsule, its outer band pinned;
+// rest-shape springs; and the inside test against the deformed wall (contact
+// is contact.cc: Bullet's SDF contact tests nodes only and lets it through).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
