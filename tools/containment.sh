@@ -24,20 +24,24 @@ for colon in "${colon_list[@]}"; do
   name=$(basename "${colon%.*}")
   for controller in "${controller_list[@]}"; do
     label=$(basename "${controller#policy:}" .ckpt)
-    total=0 episodes=0 failed=0 batch=0
-    # batches of episodes with their own seeds until the steps are reached
+    total=0 episodes=0 failed=0 batch=0 size=$threads
+    # batches of episodes with their own seeds until the steps are reached;
+    # after the first, each batch is sized from the episodes' mean length
     while [ "$total" -lt "$steps" ]; do
       dir="$out/$name/$label/batch_$batch"
       mkdir -p "$(dirname "$dir")"
-      if ! "$bin" eval --colon "$colon" --controller "$controller" --episodes "$threads" --threads "$threads" \
+      if ! "$bin" eval --colon "$colon" --controller "$controller" --episodes "$size" --threads "$threads" \
           --seed "$batch" --check-inside --out "$dir" > "$dir.log" 2>&1; then
         failed=$((failed + 1))
       fi
       n=$(/usr/bin/python3 -c "import json,sys; print(int(json.load(open('$dir/summary.json'))['timing']['total_steps']))" 2>/dev/null || echo 0)
       [ "$n" -gt 0 ] || { failed=$((failed + 1)); break; }
       total=$((total + n))
-      episodes=$((episodes + threads))
+      episodes=$((episodes + size))
       batch=$((batch + 1))
+      per=$(( (total + episodes - 1) / episodes ))
+      size=$(( (steps - total + per - 1) / per ))
+      size=$(( size < threads ? threads : (size > 400 ? 400 : size) ))
     done
     /usr/bin/python3 - "$out/$name/$label" "$name" "$label" "$total" "$episodes" "$failed" <<'EOF'
 import csv, glob, math, sys
