@@ -1,4 +1,4 @@
-#include "colonsim/nn/kernels.h"
+#include "kernels.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 #include "colonsim/nn/layers.h"
 
-#include "colonsim/nn/kernels.h"
+#include "kernels.h"
 
 #include <cmath>
 #include <cstring>

@@ -7,9 +7,9 @@
 #include <type_traits>
 
 #include "colonsim/common/error.h"
-#include "colonsim/nn/kernels.h"
+#include "kernels.h"
 #include "colonsim/nn/layers.h"
-#include "colonsim/nn/net_workspace.h"
+#include "net_workspace.h"
 #include "colonsim/nn/thread_pool.h"
 
 namespace colonsim::nn {

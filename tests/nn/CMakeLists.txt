@@ -3,3 +3,5 @@ colonsim_add_test(nn_test
           torch_reference_test.cc
   DEPS colonsim_nn)
 target_compile_options(nn_test PRIVATE -Wno-maybe-uninitialized)
+# layers_test checks the kernels, whose header is private to src/nn
+target_include_directories(nn_test PRIVATE ${COLONSIM_ROOT}/src/nn)

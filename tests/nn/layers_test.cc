@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "colonsim/nn/kernels.h"
+#include "kernels.h"
 #include "nn_test_util.h"
 
 namespace colonsim::nn {

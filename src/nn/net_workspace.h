@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "colonsim/nn/buffer.h"
-#include "colonsim/nn/kernels.h"
+#include "kernels.h"
 #include "colonsim/nn/net.h"
 #include "colonsim/nn/thread_pool.h"
 
