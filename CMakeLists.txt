@@ -20,7 +20,6 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(GTest REQUIRED)
-find_package(benchmark REQUIRED)
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 
 enable_testing()

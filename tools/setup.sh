@@ -7,7 +7,7 @@ packages=(
   libeigen3-dev libbullet-dev libosmesa6-dev mesa-common-dev
   libopencv-dev libassimp-dev libcgal-dev
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev
   # the teleop window's headless test: a virtual display, key presses, a screenshot
   xvfb xdotool x11-apps imagemagick
   # the PyTorch reference for the learner's tests and benchmark (tools/ only)
