@@ -16,9 +16,7 @@ namespace {
 
 // the colon: section of --config (default configs/env.yaml)
 geometry::LoadOptions ColonOptions(const std::string& config_path) {
-  const Config root = LoadRootConfig(config_path);
-  const geometry::LoadOptions options = geometry::FromConfig(root.Section("colon"));
-  return options;
+  return geometry::FromConfig(LoadRootConfig(config_path).Section("colon"));
 }
 
 void PrintIntake(const geometry::IntakeReport& r) {
