@@ -200,12 +200,7 @@ bool World::Impl::GuardLumen() {
   }
   if (!finite) {
     // a blow-up (never seen; belt and braces): wall to rest, capsule to the centreline
-    for (int l : dynamic_local) {
-      const int g = patch_nodes[l];
-      pos[g] = wall.rest_mm[g];
-      vel[g].setZero();
-      surface[g] = pos[g].cast<float>();
-    }
+    RestPatch();
     CapsuleState safe = s;
     if (!Finite(safe.center)) safe.center = model.centerline.PointAt(patch_center_arc);
     if (!safe.orientation.coeffs().allFinite()) safe.orientation.setIdentity();
@@ -214,12 +209,18 @@ bool World::Impl::GuardLumen() {
   }
   const geometry::CenterlineProjection pc = model.centerline.ProjectNear(s.center, hint_segment, kProjectWindow);
   hint_segment = pc.segment;
-  // an escape: the centre or the front cap's centre (the camera is in front
-  // of it) on the far side of the deformed wall, whatever loop of the colon
-  // lies there. Undone at once, so no step ends outside.
-  if (!InsideWall(s.center) || !InsideWall(s.center + half_segment_mm * s.Forward())) {
+  // an escape: the centre, the front cap's centre or the camera on the far
+  // side of the deformed wall, whatever loop of the colon lies there. Undone
+  // at once, so no step ends outside.
+  ++steps_since_escape;
+  if (!CapsuleInside(s)) {
     ++wall_state.escapes;
-    ReturnInside(s);
+    if (steps_since_escape <= 2) {
+      Recover(s);
+    } else {
+      ReturnInside(s);
+    }
+    steps_since_escape = 0;
     return true;
   }
   // wedged: the wall is past the perforation limit and the capsule's centre
@@ -244,10 +245,26 @@ void World::Impl::ReturnInside(const CapsuleState& s) {
   for (int l : dynamic_local) patch->m_nodes[l].m_v.setZero();
   ResolveContacts(false);
   SyncFromPatch();
-  const CapsuleState back = ReadCapsule();
-  if (InsideWall(back.center) && InsideWall(back.center + half_segment_mm * back.Forward())) return;
+  if (CapsuleInside(ReadCapsule())) return;
   // the wall moved across that place too: back onto the centreline
   Recover(s);
+}
+
+bool World::Impl::CapsuleInside(const CapsuleState& s) const {
+  const Eigen::Vector3d u = s.Forward();
+  return InsideWall(s.center) && InsideWall(s.center + half_segment_mm * u) &&
+         InsideWall(s.center + (half_segment_mm + radius_mm) * u);
+}
+
+void World::Impl::RestPatch() {
+  for (int l : dynamic_local) {
+    const int g = patch_nodes[l];
+    pos[g] = wall.rest_mm[g];
+    vel[g].setZero();
+    surface[g] = pos[g].cast<float>();
+    patch->m_nodes[l].m_x = patch->m_nodes[l].m_q = ToBt(pos[g]);
+    patch->m_nodes[l].m_v.setZero();
+  }
 }
 
 double World::Impl::MaxDisplacement() const {
@@ -286,6 +303,11 @@ void World::Impl::Recover(const CapsuleState& s) {
   lead_mm.setZero();
   lead_rad.setZero();
   for (int l : dynamic_local) patch->m_nodes[l].m_v.setZero();
+  ResolveContacts(false);
+  SyncFromPatch();
+  if (CapsuleInside(ReadCapsule())) return;
+  // the wall lies across the centreline here: it goes back to rest
+  RestPatch();
   ResolveContacts(false);
   SyncFromPatch();
 }

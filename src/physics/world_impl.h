@@ -64,6 +64,9 @@ struct World::Impl {
   // is p inside the deformed wall: ray parity, the patch's triangles where
   // they are now, every other triangle through the colon's surface index
   bool InsideWall(const Eigen::Vector3d& p) const;
+  // the capsule's centre, its front cap's centre and the camera (the front
+  // apex) all inside the deformed wall
+  bool CapsuleInside(const CapsuleState& s) const;
 
   // ---------------------------------- stepping -------------------------------
   // the magnetic pull on the capsule for one substep of h seconds
@@ -74,6 +77,8 @@ struct World::Impl {
   // an escape undone: the capsule back where it was last inside, at rest
   void ReturnInside(const CapsuleState& s);
   void Recover(const CapsuleState& s);
+  // the patch's dynamic nodes back to rest, at rest
+  void RestPatch();
   void MeasureWall(bool recovered);
   // largest node displacement from rest, patch and relaxing nodes
   double MaxDisplacement() const;
@@ -132,6 +137,10 @@ struct World::Impl {
   // the capsule at the end of the last step that left it inside the wall
   Eigen::Vector3d inside_center = Eigen::Vector3d::Zero();
   Eigen::Quaterniond inside_orientation = Eigen::Quaterniond::Identity();
+  // guard steps since the last escape: an escape right after one is not
+  // undone by going back (the wall that closed over that place is still
+  // there) but by recovery onto the centreline
+  int steps_since_escape = 1 << 20;
   WallState wall_state;
   double time_s = 0;
 };
