@@ -6,6 +6,7 @@
 # outside the wall (the independent check), non-finite trajectory values,
 # failed runs. Usage:
 #   tools/containment.sh OUT [STEPS] [COLONS] [CONTROLLERS]
+# (env: COLONSIM_BIN the binary, COLONSIM_CONFIG a YAML config)
 # e.g. tools/containment.sh runs/containment 100000 \
 #        ../shared/data/ct00090.ply,C1 random,rule-based,policy:assets/policies/dvc_c0.ckpt
 set -uo pipefail
@@ -15,6 +16,8 @@ steps=${2:-100000}
 colons=${3:-../shared/data/ct00090.ply,../shared/data/ct00020.ply,../shared/data/ct00060.stl,C0,C1,C2,C3}
 controllers=${4:-random,rule-based,policy:assets/policies/dvc_c0.ckpt}
 bin=${COLONSIM_BIN:-build/src/app/colonsim}
+# COLONSIM_CONFIG: a YAML config for every eval (default configs/env.yaml)
+config=(${COLONSIM_CONFIG:+--config "$COLONSIM_CONFIG"})
 threads=$(nproc)
 mkdir -p "$out"
 IFS=, read -ra colon_list <<< "$colons"
@@ -31,7 +34,7 @@ for colon in "${colon_list[@]}"; do
       dir="$out/$name/$label/batch_$batch"
       mkdir -p "$(dirname "$dir")"
       if ! "$bin" eval --colon "$colon" --controller "$controller" --episodes "$size" --threads "$threads" \
-          --seed "$batch" --check-inside --out "$dir" > "$dir.log" 2>&1; then
+          --seed "$batch" --check-inside "${config[@]}" --out "$dir" > "$dir.log" 2>&1; then
         failed=$((failed + 1))
       fi
       n=$(/usr/bin/python3 -c "import json,sys; print(int(json.load(open('$dir/summary.json'))['timing']['total_steps']))" 2>/dev/null || echo 0)

@@ -17,21 +17,16 @@ namespace colonsim::app {
 namespace fs = std::filesystem;
 namespace {
 
-struct Column {
-  const char* key;
-  const char* title;
-  double scale;
-  int decimals;
-};
-const Column kColumns[] = {
-    {"interventions_override", "Overrides", 1, 2}, {"interventions_demanded", "Demanded", 1, 2},
-    {"manual_time_s", "Manual time (s)", 1, 1},    {"manual_time_fraction", "Manual share", 1, 2},
-    {"success", "Success", 1, 2},                  {"toi_s", "TOI (min)", 1.0 / 60, 2},
-    {"perforations", "Perforation", 1, 2},
-};
+// the study's columns: interventions, workload, then the navigation outcome
+std::vector<metrics::TableColumn> SupervisionColumns() {
+  return {{"interventions_override", "Overrides", 1, 2}, {"interventions_demanded", "Demanded", 1, 2},
+          {"manual_time_s", "Manual time (s)", 1, 1},    {"manual_time_fraction", "Manual share", 1, 2},
+          {"success", "Success", 1, 2},                  {"toi_s", "TOI (min)", 1.0 / 60, 2},
+          {"perforations", "Perforation", 1, 2}};
+}
 
 // the paper's 20 novices over C1-C3 (its "Supervision" results); it reports
-// only the two intervention counts
+// only the two intervention counts, the first two columns
 struct PaperRow {
   const char* label;
   metrics::TableCell overrides, demanded;
@@ -41,52 +36,50 @@ const PaperRow kPaper[] = {
     {"paper: DVC_C0 (20 novices)", {0.1, 0.5, 1}, {0.05, 0.2, 1}},
 };
 
-std::vector<std::string> Cells(const metrics::Summary& s) {
-  std::vector<std::string> out;
-  for (const Column& c : kColumns) {
+// a run's row: its metrics in the table's columns, scaled ("-" when absent)
+std::vector<metrics::TableCell> Cells(const metrics::Summary& s) {
+  std::vector<metrics::TableCell> out;
+  for (const metrics::TableColumn& c : SupervisionColumns()) {
     const metrics::MetricStat* m = metrics::FindMetric(s, c.key);
     metrics::TableCell cell;
     if (m && m->n > 0) cell = {m->mean * c.scale, m->std * c.scale, m->n};
-    out.push_back(metrics::FormatCell(cell, c.decimals));
+    out.push_back(cell);
   }
   return out;
 }
 
-// rows: label and cells; written as aligned text, Markdown and CSV
-void WriteSupervisionTable(const std::vector<std::pair<std::string, std::vector<std::string>>>& rows,
-                           const std::string& dir) {
-  std::vector<std::string> header = {"run"};
-  for (const Column& c : kColumns) header.push_back(c.title);
-  std::vector<size_t> width(header.size(), 0);
-  auto widen = [&](const std::vector<std::string>& r) {
-    for (size_t k = 0; k < r.size(); ++k) width[k] = std::max(width[k], r[k].size());
-  };
-  std::vector<std::vector<std::string>> all = {header};
-  for (const auto& [label, cells] : rows) {
-    all.push_back({label});
-    all.back().insert(all.back().end(), cells.begin(), cells.end());
-  }
-  for (const auto& r : all) widen(r);
-  std::string text, md, csv;
-  for (size_t i = 0; i < all.size(); ++i) {
-    for (size_t k = 0; k < all[i].size(); ++k) {
-      text += all[i][k] + std::string(width[k] - all[i][k].size() + 2, ' ');
-      md += "| " + all[i][k] + " ";
-      csv += (k ? "," : "") + all[i][k];
-    }
-    text += "\n", md += "|\n", csv += "\n";
-    if (i == 0) {
-      for (size_t k = 0; k < all[i].size(); ++k) md += "|---";
-      md += "|\n";
-    }
-  }
-  const std::string note =
+// the colons' rows, then every episode pooled and the paper's, set apart
+metrics::ComparisonTable SupervisionTable(const std::string& controller,
+                                          const std::vector<std::pair<std::string, metrics::Summary>>& colons,
+                                          const metrics::Summary& all) {
+  metrics::ComparisonTable t;
+  t.controllers = {controller};
+  t.columns = SupervisionColumns();
+  t.row_title = "Run";
+  t.note =
       "per episode, mean +- std; an intervention is a switch from the controller to the user: by override "
       "(unsafe motion) or on demand (the controller lost the lumen); manual time is the workload proxy";
-  std::printf("%s(%s)\n", text.c_str(), note.c_str());
-  metrics::WriteFileAtomic((fs::path(dir) / "supervision.md").string(),
-                           "Supervision with a simulated user: " + note + ".\n\n" + md);
-  metrics::WriteFileAtomic((fs::path(dir) / "supervision.csv").string(), csv);
+  t.caption = "Supervision with a simulated user: " + t.note + ".";
+  auto add = [&t](const std::string& label, std::vector<metrics::TableCell> cells) {
+    t.rows.push_back(label);
+    t.cells.push_back({std::move(cells)});
+  };
+  for (const auto& [name, summary] : colons) add(name, Cells(summary));
+  add("all (" + std::to_string(all.episodes) + " episodes)", Cells(all));
+  for (const PaperRow& p : kPaper) {
+    std::vector<metrics::TableCell> cells(t.columns.size());
+    cells[0] = p.overrides;
+    cells[1] = p.demanded;
+    add(p.label, cells);
+  }
+  t.summary_rows = 1 + std::size(kPaper);
+  return t;
+}
+
+void WriteSupervisionTable(const metrics::ComparisonTable& table, const std::string& dir) {
+  std::printf("%s", metrics::FormatTableText(table).c_str());
+  metrics::WriteTableMarkdown((fs::path(dir) / "supervision.md").string(), table);
+  metrics::WriteTableCsv((fs::path(dir) / "supervision.csv").string(), table);
   std::printf("table: %s/supervision.md, %s/supervision.csv\n", dir.c_str(), dir.c_str());
 }
 
@@ -114,7 +107,7 @@ void AddSuperviseCommand(CLI::App& app) {
     const auto colons = SplitComma(a->colons);
     if (colons.empty()) throw Error("--colon: give at least one colon (C0..C3 or a mesh path)");
     InstallStopHandler();
-    std::vector<std::pair<std::string, std::vector<std::string>>> rows;
+    std::vector<std::pair<std::string, metrics::Summary>> rows;
     std::vector<metrics::EpisodeMetrics> pooled;
     std::vector<std::string> names;
     for (const auto& colon : colons) {
@@ -127,7 +120,7 @@ void AddSuperviseCommand(CLI::App& app) {
       req.threads = a->threads;
       req.supervised = true;
       const EvalResult r = Evaluate(req, root, &StopRequested());
-      rows.push_back({fs::path(colon).stem().string(), Cells(r.summary)});
+      rows.push_back({fs::path(colon).stem().string(), r.summary});
       pooled.insert(pooled.end(), r.episodes.begin(), r.episodes.end());
       names.push_back(fs::path(colon).stem().string());
       if (r.interrupted) break;
@@ -139,15 +132,8 @@ void AddSuperviseCommand(CLI::App& app) {
     run.config = root.Dump();
     const metrics::Summary all = metrics::Summarize(pooled);
     metrics::WriteSummaryJson((fs::path(a->out) / "summary.json").string(), all, run);
-    rows.push_back({"all (" + std::to_string(all.episodes) + " episodes)", Cells(all)});
-    for (const PaperRow& p : kPaper) {
-      std::vector<std::string> cells(std::size(kColumns), "-");
-      cells[0] = metrics::FormatCell(p.overrides, 2);
-      cells[1] = metrics::FormatCell(p.demanded, 2);
-      rows.push_back({p.label, cells});
-    }
     std::printf("supervision of %s (simulated user), %s\n", a->controller.c_str(), run.colon.c_str());
-    WriteSupervisionTable(rows, a->out);
+    WriteSupervisionTable(SupervisionTable(a->controller, rows, all), a->out);
     if (StopRequested()) throw Error("interrupted: the finished episodes and their summary are kept in " + a->out);
   });
 }

@@ -15,6 +15,7 @@
 #include "colonsim/app/video.h"
 #include "colonsim/control/network_policy.h"
 #include "colonsim/common/error.h"
+#include "colonsim/common/progress.h"
 #include "colonsim/env/vec_env.h"
 #include "colonsim/geometry/io.h"
 #include "colonsim/geometry/stats.h"
@@ -112,13 +113,6 @@ bool OutsideWall(const env::ColonEnv& env) {
   return false;
 }
 
-std::string Eta(double seconds) {
-  char buf[32];
-  if (!std::isfinite(seconds) || seconds < 0 || seconds > 1e7) return "?";
-  std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(seconds) / 60, static_cast<int>(seconds) % 60);
-  return buf;
-}
-
 }  // namespace
 
 metrics::Episode RunEpisode(env::ColonEnv& env, control::Controller& controller, int index, uint64_t seed,
@@ -198,7 +192,6 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
   std::mutex mu;
   std::atomic<int> next{0};
   std::atomic<int64_t> steps_done{0};
-  const bool tty = isatty(STDERR_FILENO);
 
   const auto t0 = std::chrono::steady_clock::now();
   auto write_files = [&] {
@@ -263,9 +256,8 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker, t);
   // a status line while the workers run: every 0.5 s on a terminal, every
-  // 10 s in a log
-  const double interval_s = tty ? 0.5 : 10.0;
-  double last_print = -1e9;
+  // 10 s in a log, and once at the end
+  StatusLine status(/*tty_every_s=*/0.5, /*log_every_s=*/10.0);
   for (bool last = false; !last;) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     std::lock_guard<std::mutex> lock(mu);
@@ -275,18 +267,19 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
       if (finished[k]) ++n, ok += done[k].success > 0, finished_steps += static_cast<int64_t>(done[k].steps);
     last = n == req.episodes || (stop && stop->load()) || failed;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!last && el - last_print < interval_s) continue;
-    last_print = el;
+    if (!last && !status.Due(el)) continue;
     const double rate = steps_done / std::max(el, 1e-9);
     // remaining work: the finished episodes' mean length, or the horizon
     const double per_episode = n ? double(finished_steps) / n : env_config.horizon_steps;
     const double eta = rate > 0 ? (req.episodes - n) * per_episode / rate : NAN;
-    std::fprintf(stderr, "%s[eval %s on %s] episodes %d/%d  success %d  steps %lld  %.0f steps/s  ETA %s%s",
-                 tty ? "\r" : "", req.controller.c_str(), model->name.c_str(), n, req.episodes, ok,
-                 static_cast<long long>(steps_done.load()), rate, Eta(eta).c_str(), tty ? "   " : "\n");
+    char line[512];
+    std::snprintf(line, sizeof line, "[eval %s on %s] episodes %d/%d  success %d  steps %lld  %.0f steps/s  ETA %s",
+                  req.controller.c_str(), model->name.c_str(), n, req.episodes, ok,
+                  static_cast<long long>(steps_done.load()), rate, FormatEta(eta).c_str());
+    status.Print(el, line);
   }
   for (auto& t : pool) t.join();
-  if (tty) std::fprintf(stderr, "\n");
+  status.Finish();
   write_files();
   if (error) std::rethrow_exception(error);
   result.interrupted = stop && stop->load();

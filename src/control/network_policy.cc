@@ -1,9 +1,9 @@
 #include "colonsim/control/network_policy.h"
 
 #include <algorithm>
-#include <cmath>
 
 #include "colonsim/common/error.h"
+#include "colonsim/common/sampling.h"
 #include "colonsim/nn/checkpoint.h"
 
 namespace colonsim::control {
@@ -44,16 +44,8 @@ env::Action NetworkPolicy::Act(const Image& frame, bool deterministic) {
   double a[3] = {0, 0, 0};
   for (int b = 0; b < branches && b < 3; ++b) {
     const float* z = &logits_[3 * b];
-    int k;
-    if (deterministic) {
-      k = static_cast<int>(std::max_element(z, z + 3) - z);
-    } else {
-      const double m = std::max({z[0], z[1], z[2]});
-      double p[3], sum = 0;
-      for (int j = 0; j < 3; ++j) sum += p[j] = std::exp(z[j] - m);
-      double r = u(rng_) * sum;
-      for (k = 0; k < 2 && r >= p[k]; ++k) r -= p[k];
-    }
+    const int k = deterministic ? static_cast<int>(std::max_element(z, z + 3) - z)
+                                : SampleCategorical({z, 3}, u(rng_)).index;
     prev_[b] = k;
     a[b] = k - 1;
   }

@@ -1,15 +1,12 @@
 #include "colonsim/metrics/report.h"
 
-#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <limits>
-#include <sstream>
 
+#include "colonsim/common/csv.h"
 #include "colonsim/common/error.h"
+#include "colonsim/common/fs.h"
 
 namespace colonsim::metrics {
 namespace {
@@ -57,25 +54,6 @@ MetricStat StatFromJson(const std::string& name, const ordered_json& j) {
   return st;
 }
 
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
-
-std::string ReadFile(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw Error("cannot read " + std::string(what) + " " + path + ": " + std::strerror(errno) +
-                "; hint: check the path (an eval --out folder holds it)");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 }  // namespace
 
 // ------------------------------- plumbing ----------------------------------
@@ -87,37 +65,6 @@ std::string FormatDouble(double v) {
   auto res =
       std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, kSignificantDigits);
   return std::string(buf, res.ptr);
-}
-
-bool ParseDouble(const std::string& text, double* v) {
-  const char* begin = text.data();
-  const char* end = begin + text.size();
-  if (begin != end && *begin == '+') ++begin;  // from_chars rejects a leading '+'
-  if (begin == end) return false;
-  auto res = std::from_chars(begin, end, *v);
-  return res.ec == std::errc() && res.ptr == end;
-}
-
-void WriteFileAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  auto fail = [&path](const std::string& why) {
-    throw Error("cannot write " + path + ": " + why +
-                "; hint: the directory must exist and be writable (pick another --out)");
-  };
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) fail(std::strerror(errno));
-  const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  const int write_errno = errno;
-  const bool closed = std::fclose(f) == 0;
-  if (!wrote || !closed) {
-    std::remove(tmp.c_str());
-    fail(std::strerror(wrote ? errno : write_errno));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int rename_errno = errno;
-    std::remove(tmp.c_str());
-    fail(std::strerror(rename_errno));
-  }
 }
 
 std::string TrajectoryPath(const std::string& dir, int episode_index) {
@@ -181,51 +128,31 @@ void WriteTrajectoryCsv(const std::string& path, const std::vector<StepRecord>& 
 }
 
 std::vector<StepRecord> ReadTrajectoryCsv(const std::string& path) {
-  std::istringstream in(ReadFile(path, "trajectory"));
-  std::string line;
-  if (!std::getline(in, line))
-    throw Error(path + ": empty file; hint: expected a trajectory_<k>.csv from colonsim eval");
-  const std::vector<std::string> header = SplitCsv(line);
+  const CsvFile f = CsvFile::Read(path, "trajectory", "expected a trajectory_<k>.csv from colonsim eval");
   // column index of every known name; those after `progress` are optional
   constexpr size_t kRequiredColumns = 17;
   std::vector<int> col(TrajectoryColumns().size(), -1);
-  for (size_t c = 0; c < TrajectoryColumns().size(); ++c) {
-    for (size_t h = 0; h < header.size(); ++h)
-      if (header[h] == TrajectoryColumns()[c]) col[c] = static_cast<int>(h);
-    if (col[c] < 0 && c < kRequiredColumns)
-      throw Error(path + ": no column '" + TrajectoryColumns()[c] +
-                  "'; hint: expected a trajectory_<k>.csv from colonsim eval");
-  }
-  std::vector<StepRecord> steps;
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty()) continue;
-    const std::vector<std::string> cells = SplitCsv(line);
-    double v[32];
-    for (size_t c = 0; c < col.size(); ++c) {
-      v[c] = 0;
-      if (col[c] < 0) continue;
-      if (col[c] >= static_cast<int>(cells.size()) || !ParseDouble(cells[col[c]], &v[c]))
-        throw Error(path + ":" + std::to_string(line_no) + ": bad or missing value in column '" +
-                    TrajectoryColumns()[c] + "'; hint: the file may be truncated or edited");
-    }
-    StepRecord r;
-    r.time_s = v[0];
-    r.tip_mm = Eigen::Vector3d(v[1], v[2], v[3]);
-    r.tip_orientation = Eigen::Quaterniond(v[4], v[5], v[6], v[7]);
-    r.ld = v[8];
-    r.detected = v[9] != 0;
-    for (int a = 0; a < 3; ++a) r.action[a] = static_cast<int>(v[10 + a]);
-    r.reward = v[13];
-    r.max_wall_displacement_mm = v[14];
-    r.perforations = static_cast<int>(v[15]);
-    r.progress = v[16];
-    r.insertion_mm_s = v[17];
-    r.supervision = static_cast<int>(v[18]);
-    r.escapes = static_cast<int>(v[19]);
-    r.outside = col[20] < 0 ? -1 : static_cast<int>(v[20]);
-    steps.push_back(r);
+  for (size_t c = 0; c < col.size(); ++c)
+    col[c] = c < kRequiredColumns ? f.Column(TrajectoryColumns()[c]) : f.FindColumn(TrajectoryColumns()[c]);
+  std::vector<StepRecord> steps(f.num_rows());
+  for (size_t i = 0; i < f.num_rows(); ++i) {
+    auto num = [&](int c) { return col[c] < 0 ? 0.0 : f.Double(i, col[c]); };
+    auto integer = [&](int c, int absent) { return col[c] < 0 ? absent : static_cast<int>(f.Int(i, col[c])); };
+    StepRecord& r = steps[i];
+    r.time_s = num(0);
+    r.tip_mm = Eigen::Vector3d(num(1), num(2), num(3));
+    r.tip_orientation = Eigen::Quaterniond(num(4), num(5), num(6), num(7));
+    r.ld = num(8);
+    r.detected = integer(9, 0) != 0;
+    for (int a = 0; a < 3; ++a) r.action[a] = integer(10 + a, 0);
+    r.reward = num(13);
+    r.max_wall_displacement_mm = num(14);
+    r.perforations = integer(15, 0);
+    r.progress = num(16);
+    r.insertion_mm_s = num(17);
+    r.supervision = integer(18, 0);
+    r.escapes = integer(19, 0);
+    r.outside = integer(20, -1);
   }
   return steps;
 }

@@ -1,10 +1,12 @@
 #include "colonsim/metrics/table.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 
 #include "colonsim/common/error.h"
+#include "colonsim/common/fs.h"
 
 namespace colonsim::metrics {
 namespace {
@@ -118,7 +120,7 @@ std::string FormatTableText(const ComparisonTable& t) {
     for (size_t g = 0; g < groups; ++g)
       for (size_t c = 0; c < cols; ++c)
         grid[r].push_back(FormatCell(t.cells[r][g][c], t.columns[c].decimals));
-  size_t label = std::string("Colon").size();
+  size_t label = t.row_title.size();
   for (const std::string& r : t.rows) label = std::max(label, r.size());
   std::vector<size_t> width(groups * cols);
   for (size_t k = 0; k < width.size(); ++k) {
@@ -148,12 +150,12 @@ std::string FormatTableText(const ComparisonTable& t) {
   }
   while (!out.empty() && out.back() == ' ') out.pop_back();
   out += "\n";
-  const std::string titles = line("Colon", [&](size_t k) { return t.columns[k % cols].title; });
+  const std::string titles = line(t.row_title, [&](size_t k) { return t.columns[k % cols].title; });
   out += titles;
   const std::string header_rule(titles.size() - 1, '-');
   out += header_rule + "\n";
   for (size_t r = 0; r < t.rows.size(); ++r) {
-    if (r + 1 == t.rows.size()) out += header_rule + "\n";
+    if (r + t.summary_rows == t.rows.size()) out += header_rule + "\n";
     out += line(t.rows[r], [&](size_t k) { return grid[r][k]; });
   }
   return out + "(" + t.note + ")\n";
@@ -161,10 +163,14 @@ std::string FormatTableText(const ComparisonTable& t) {
 
 std::string FormatTableMarkdown(const ComparisonTable& t) {
   const bool prefix = t.controllers.size() > 1;
-  std::string out = "Comparison of ";
-  for (size_t g = 0; g < t.controllers.size(); ++g)
-    out.append(g ? ", `" : "`").append(t.controllers[g]).append("`");
-  out.append(" (").append(t.note).append(").\n\n| Colon |");
+  std::string out = t.caption;
+  if (out.empty()) {
+    out = "Comparison of ";
+    for (size_t g = 0; g < t.controllers.size(); ++g)
+      out.append(g ? ", `" : "`").append(t.controllers[g]).append("`");
+    out.append(" (").append(t.note).append(").");
+  }
+  out.append("\n\n| ").append(t.row_title).append(" |");
   std::string rule = "|---|";
   for (size_t g = 0; g < t.controllers.size(); ++g)
     for (size_t c = 0; c < t.columns.size(); ++c) {
@@ -173,7 +179,7 @@ std::string FormatTableMarkdown(const ComparisonTable& t) {
     }
   out.append("\n").append(rule).append("\n");
   for (size_t r = 0; r < t.rows.size(); ++r) {
-    const bool mean = r + 1 == t.rows.size();
+    const bool mean = r + t.summary_rows >= t.rows.size();
     out.append(mean ? "| **" : "| ").append(t.rows[r]).append(mean ? "** |" : " |");
     for (size_t g = 0; g < t.controllers.size(); ++g)
       for (size_t c = 0; c < t.columns.size(); ++c)
@@ -186,7 +192,9 @@ std::string FormatTableMarkdown(const ComparisonTable& t) {
 }
 
 std::string FormatTableCsv(const ComparisonTable& t) {
-  std::string out = "colon";
+  std::string out = t.row_title;
+  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return std::tolower(c); });
+  out = CsvField(out);
   for (size_t g = 0; g < t.controllers.size(); ++g)
     for (size_t c = 0; c < t.columns.size(); ++c)
       out.append(",").append(CsvField(Header(t, g, c, true)));

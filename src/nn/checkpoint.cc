@@ -1,18 +1,18 @@
 #include "colonsim/nn/checkpoint.h"
 
-#include <unistd.h>
-
 #include <array>
-#include <cstdio>
 #include <cstring>
-#include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "colonsim/common/error.h"
+#include "colonsim/common/fs.h"
 
 namespace colonsim::nn {
 
 namespace {
+
+using nlohmann::ordered_json;
 
 constexpr char kMagic[8] = {'C', 'S', 'N', 'N', 'C', 'K', 'P', 'T'};
 
@@ -31,7 +31,7 @@ struct Writer {
 
 // reads them back, refusing to run past the end
 struct Reader {
-  const std::vector<char>& buf;
+  const std::string& buf;
   const std::string& path;
   size_t pos = 0;
   template <typename V>
@@ -81,14 +81,15 @@ std::string Describe(const NetConfig& c) {
   return s.str();
 }
 
-std::vector<char> ReadAll(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error("checkpoint " + path + ": cannot open (check the path)");
-  return std::vector<char>(std::istreambuf_iterator<char>(f), {});
+// `text` as JSON; Error naming `origin` when it is not
+ordered_json ParseJson(const std::string& text, const std::string& origin) {
+  ordered_json j = ordered_json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) throw Error(origin + ": not valid JSON; hint: the file is cut or was edited by hand");
+  return j;
 }
 
-// checks magic, version and CRC; returns a reader positioned after the version
-void CheckFrame(const std::vector<char>& buf, const std::string& path) {
+// checks magic, version and CRC
+void CheckFrame(const std::string& buf, const std::string& path) {
   if (buf.size() < sizeof(kMagic) + 8 || std::memcmp(buf.data(), kMagic, sizeof(kMagic)) != 0)
     throw Error("checkpoint " + path + ": not a colonsim net checkpoint (bad magic; wrong file?)");
   uint32_t version, stored;
@@ -142,28 +143,18 @@ void SaveCheckpoint(const std::string& path, const Net& net, const Adam* adam) {
     w.PutBytes(adam->v(), sizeof(float) * adam->size());
   }
   w.Put<uint32_t>(Crc32(w.buf.data(), w.buf.size()));
-  // same folder, so rename is atomic; a crash leaves the old file intact
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw Error("checkpoint " + path + ": cannot create " + tmp + " (folder missing or read-only?)");
-  const bool ok = std::fwrite(w.buf.data(), 1, w.buf.size(), f) == w.buf.size() &&
-                  std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
-  std::fclose(f);
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw Error("checkpoint " + path + ": write failed (disk full?)");
-  }
+  WriteFileAtomic(path, std::string_view(w.buf.data(), w.buf.size()));
 }
 
 NetConfig ReadCheckpointConfig(const std::string& path) {
-  const std::vector<char> buf = ReadAll(path);
+  const std::string buf = ReadFile(path, "checkpoint");
   CheckFrame(buf, path);
   Reader r{buf, path, sizeof(kMagic) + 4};
   return GetConfig(r);
 }
 
 void LoadCheckpoint(const std::string& path, Net* net, Adam* adam) {
-  const std::vector<char> buf = ReadAll(path);
+  const std::string buf = ReadFile(path, "checkpoint");
   CheckFrame(buf, path);
   Reader r{buf, path, sizeof(kMagic) + 4};
   const NetConfig c = GetConfig(r);
@@ -219,32 +210,78 @@ void TensorBundle::Add(const std::string& n, const int32_t* d, std::vector<int> 
 }
 
 void TensorBundle::Write(const std::string& prefix) const {
-  std::ostringstream j;
-  j << "{\"meta\": " << meta_ << ",\n \"tensors\": [\n";
-  for (size_t i = 0; i < entries_.size(); ++i) {
-    const Entry& e = entries_[i];
-    j << "  {\"name\": \"" << e.name << "\", \"dtype\": \"" << e.dtype << "\", \"shape\": [";
-    for (size_t k = 0; k < e.shape.size(); ++k) j << (k ? ", " : "") << e.shape[k];
-    j << "], \"offset\": " << e.offset << ", \"bytes\": " << e.bytes << "}"
-      << (i + 1 < entries_.size() ? ",\n" : "\n");
+  const std::string json_path = prefix + ".json";
+  ordered_json manifest;
+  manifest["meta"] = ordered_json::parse(meta_, nullptr, /*allow_exceptions=*/false);
+  if (manifest["meta"].is_discarded())
+    throw Error("bundle " + json_path + ": its meta is not valid JSON; hint: pass SetMeta a JSON value");
+  manifest["tensors"] = ordered_json::array();
+  for (const Entry& e : entries_)
+    manifest["tensors"].push_back(
+        {{"name", e.name}, {"dtype", e.dtype}, {"shape", e.shape}, {"offset", e.offset}, {"bytes", e.bytes}});
+  WriteFileAtomic(prefix + ".bin", std::string_view(blob_.data(), blob_.size()));
+  WriteFileAtomic(json_path, manifest.dump(1) + "\n");
+}
+
+TensorBundle TensorBundle::Read(const std::string& prefix) {
+  const std::string json_path = prefix + ".json";
+  const ordered_json manifest = ParseJson(ReadFile(json_path, "bundle manifest"), json_path);
+  TensorBundle bundle;
+  const std::string bin = ReadFile(prefix + ".bin", "bundle data");
+  bundle.blob_.assign(bin.begin(), bin.end());
+  try {
+    bundle.meta_ = manifest.at("meta").dump();
+    for (const ordered_json& t : manifest.at("tensors")) {
+      Entry e{t.at("name").get<std::string>(), t.at("dtype").get<std::string>(),
+              t.at("shape").get<std::vector<int>>(), t.at("offset").get<size_t>(), t.at("bytes").get<size_t>()};
+      if (e.offset > bundle.blob_.size() || e.bytes > bundle.blob_.size() - e.offset)
+        throw Error("bundle " + json_path + ": tensor '" + e.name + "' lies outside " + prefix +
+                    ".bin; hint: the two files must come from the same Write");
+      bundle.entries_.push_back(std::move(e));
+    }
+  } catch (const ordered_json::exception& e) {
+    throw Error("bundle " + json_path + ": malformed manifest (" + e.what() +
+                "); hint: expected {\"meta\": ..., \"tensors\": [{name, dtype, shape, offset, bytes}]}");
   }
-  j << " ]}\n";
-  std::ofstream js(prefix + ".json"), bin(prefix + ".bin", std::ios::binary);
-  if (!js || !bin) throw Error("bundle " + prefix + ".json/.bin: cannot create (folder missing?)");
-  js << j.str();
-  bin.write(blob_.data(), std::streamsize(blob_.size()));
-  if (!js || !bin) throw Error("bundle " + prefix + ".json/.bin: write failed (disk full?)");
+  return bundle;
+}
+
+const char* TensorBundle::Find(const std::string& name, std::string* dtype, std::vector<int>* shape) const {
+  for (const Entry& e : entries_)
+    if (e.name == name) {
+      if (dtype) *dtype = e.dtype;
+      if (shape) *shape = e.shape;
+      return blob_.data() + e.offset;
+    }
+  return nullptr;
 }
 
 std::string NetConfigJson(const NetConfig& c) {
-  std::ostringstream s;
-  s << "{\"input_size\": " << c.input_size << ", \"activation\": \""
-    << ActivationName(c.activation) << "\", \"use_prev_action\": "
-    << (c.use_prev_action ? "true" : "false") << ", \"hidden\": " << c.hidden
-    << ", \"lstm\": " << c.lstm << ", \"branches\": [";
-  for (size_t i = 0; i < c.branches.size(); ++i) s << (i ? ", " : "") << c.branches[i];
-  s << "]}";
-  return s.str();
+  const ordered_json j = {{"input_size", c.input_size},
+                          {"activation", ActivationName(c.activation)},
+                          {"use_prev_action", c.use_prev_action},
+                          {"hidden", c.hidden},
+                          {"lstm", c.lstm},
+                          {"branches", c.branches}};
+  return j.dump();
+}
+
+NetConfig NetConfigFromJson(const std::string& json, const std::string& origin) {
+  const ordered_json j = ParseJson(json, origin);
+  NetConfig c;
+  try {
+    c.input_size = j.at("input_size").get<int>();
+    c.activation = ParseActivation(j.at("activation").get<std::string>(), origin);
+    c.use_prev_action = j.at("use_prev_action").get<bool>();
+    c.hidden = j.at("hidden").get<int>();
+    c.lstm = j.at("lstm").get<int>();
+    c.branches = j.at("branches").get<std::vector<int>>();
+  } catch (const ordered_json::exception& e) {
+    throw Error(origin + ": malformed net config (" + e.what() +
+                "); hint: expected input_size, activation, use_prev_action, hidden, lstm and branches");
+  }
+  c.Validate(origin);
+  return c;
 }
 
 void AddNetToBundle(const Net& net, bool with_grads, TensorBundle* bundle) {

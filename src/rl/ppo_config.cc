@@ -1,9 +1,9 @@
 #include "colonsim/rl/ppo_config.h"
 
-#include <fstream>
 #include <sstream>
 
 #include "colonsim/common/error.h"
+#include "colonsim/common/fs.h"
 
 namespace colonsim::rl {
 namespace {
@@ -79,10 +79,7 @@ TrainConfig TrainConfigFromYaml(const Config& root) {
 
 TrainConfig LoadTrainConfig(const std::string& path) {
   TrainConfig t = TrainConfigFromYaml(Config::LoadFile(path));
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  t.yaml = ss.str();
+  t.yaml = ReadFile(path, "config");
   return t;
 }
 

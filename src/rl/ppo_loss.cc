@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "colonsim/common/sampling.h"
+
 namespace colonsim::rl {
 
 LossStats PpoLoss(const LossInput& in, const PpoCoefs& k, float* dlogits, float* dvalues) {
@@ -19,15 +21,9 @@ LossStats PpoLoss(const LossInput& in, const PpoCoefs& k, float* dlogits, float*
     // per-branch softmax; the joint log-prob is the sum over branches
     double p[16][3], logp = 0, entropy = 0, branch_h[16];
     for (int b = 0; b < B; ++b) {
-      const float* z = in.logits + static_cast<size_t>(s) * A + 3 * b;
-      const double m = std::max({z[0], z[1], z[2]});
-      double sum = 0;
-      for (int j = 0; j < 3; ++j) sum += p[b][j] = std::exp(z[j] - m);
+      Softmax({in.logits + static_cast<size_t>(s) * A + 3 * b, 3}, p[b]);
       double h = 0;
-      for (int j = 0; j < 3; ++j) {
-        p[b][j] /= sum;
-        h -= p[b][j] > 0 ? p[b][j] * std::log(p[b][j]) : 0.0;
-      }
+      for (int j = 0; j < 3; ++j) h -= p[b][j] > 0 ? p[b][j] * std::log(p[b][j]) : 0.0;
       branch_h[b] = h;
       entropy += h;
       const int a = in.actions[s * B + b];

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <sstream>
 
+#include "colonsim/common/sampling.h"
+
 namespace colonsim::rl {
 
 void RolloutBuffer::Allocate(int e, int t, int l, int b, int h, int frame) {
@@ -52,16 +54,9 @@ float SampleActions(const float* logits, int branches, std::mt19937_64& rng, int
   std::uniform_real_distribution<double> u(0.0, 1.0);
   double logp = 0;
   for (int b = 0; b < branches; ++b) {
-    const float* z = logits + 3 * b;
-    const double m = std::max({z[0], z[1], z[2]});
-    double p[3], sum = 0;
-    for (int k = 0; k < 3; ++k) sum += p[k] = std::exp(z[k] - m);
-    const double r = u(rng) * sum;
-    int k = 0;
-    for (double acc = p[0]; k < 2 && r >= acc; acc += p[++k]) {
-    }
-    out[b] = k;
-    logp += (z[k] - m) - std::log(sum);
+    const CategoricalSample s = SampleCategorical({logits + 3 * b, 3}, u(rng));
+    out[b] = s.index;
+    logp += s.log_prob;
   }
   return static_cast<float>(logp);
 }

@@ -2,16 +2,20 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "colonsim/common/csv.h"
 #include "colonsim/common/error.h"
+#include "colonsim/common/fs.h"
+#include "colonsim/common/progress.h"
 #include "colonsim/env/vec_env.h"
 #include "colonsim/geometry/generator.h"
 #include "colonsim/geometry/io.h"
@@ -55,22 +59,24 @@ State FromJson(const nlohmann::json& j) {
   return s;
 }
 
-void WriteAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw Error("run file " + path + ": cannot write it (is the disk full or the folder read-only?)");
-  }
-  fs::rename(tmp, path);
+std::string ReadRunFile(const std::string& path) { return ReadFile(path, "run file"); }
+
+// the step count in a checkpoint's name "step_N" (latest.txt holds it)
+int64_t StepsOf(const std::string& name, const std::string& latest_path) {
+  int64_t steps = 0;
+  if (name.rfind("step_", 0) != 0 || !ParseInt64(std::string_view(name).substr(5), &steps))
+    throw Error("run file " + latest_path + ": '" + name + "' is not a checkpoint name step_N; hint: put the " +
+                "newest checkpoints/step_N name in it, or delete it to restart the run");
+  return steps;
 }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error("run file " + path + ": cannot read it");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// a copy of `from` at `to`, replacing it; Error naming both on failure
+void CopyRunFile(const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  fs::copy_file(from, to, fs::copy_options::overwrite_existing, ec);
+  if (ec)
+    throw Error("cannot copy " + from.string() + " to " + to.string() + ": " + ec.message() +
+                "; hint: check that the folder is writable and the disk not full");
 }
 
 std::vector<std::shared_ptr<const geometry::ColonModel>> StageColons(const Stage& st) {
@@ -108,48 +114,28 @@ std::string CurveLine(const CurveRow& r) {
   return buf;
 }
 
-std::string Duration(double s) {
-  char buf[32];
-  if (!std::isfinite(s) || s < 0) return "?";
-  std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600, static_cast<int>(s) / 60 % 60);
-  return buf;
-}
-
 }  // namespace
 
 std::vector<CurveRow> ReadCurve(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error("learning curve " + path + ": cannot read it");
-  std::string line;
-  std::getline(in, line);
+  const CsvFile f = CsvFile::Read(path, "learning curve", "expected the learning_curve.csv of a colonsim train run");
   // columns by name, so curves written before a column was added still read
-  std::map<std::string, int> col;
-  {
-    std::stringstream h(line);
-    int k = 0;
-    for (std::string name; std::getline(h, name, ',');) col[name] = k++;
-  }
-  std::vector<CurveRow> rows;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::vector<double> v;
-    std::stringstream s(line);
-    for (std::string t; std::getline(s, t, ',');) v.push_back(std::strtod(t.c_str(), nullptr));
+  std::vector<CurveRow> rows(f.num_rows());
+  for (size_t i = 0; i < rows.size(); ++i) {
     auto get = [&](const char* name) {
-      const auto it = col.find(name);
-      return it != col.end() && it->second < static_cast<int>(v.size()) ? v[it->second] : NAN;
+      const int c = f.FindColumn(name);
+      return c < 0 ? NAN : f.Double(i, c);
     };
-    CurveRow r;
-    r.steps = static_cast<int64_t>(get("steps"));
-    r.stage = static_cast<int>(get("stage"));
-    r.episodes = static_cast<int64_t>(get("episodes"));
+    auto count = [&](const char* name) { return f.Int(i, f.Column(name)); };
+    CurveRow& r = rows[i];
+    r.steps = count("steps");
+    r.stage = static_cast<int>(count("stage"));
+    r.episodes = count("episodes");
     r.reward_norm = get("reward_norm"), r.success = get("success"), r.episode_length = get("episode_length");
     r.progress = get("progress"), r.back_at_start = get("back_at_start"), r.failure = get("failure");
     r.perforations = get("perforations"), r.policy_loss = get("policy_loss"), r.value_loss = get("value_loss");
     r.entropy = get("entropy"), r.approx_kl = get("approx_kl"), r.clip_fraction = get("clip_fraction");
     r.grad_norm = get("grad_norm"), r.learning_rate = get("learning_rate"), r.steps_per_s = get("steps_per_s");
     r.env_s = get("env_s"), r.infer_s = get("infer_s"), r.learn_s = get("learn_s");
-    rows.push_back(r);
   }
   return rows;
 }
@@ -168,7 +154,8 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
   std::error_code ec;
   fs::create_directories(ckpt_dir, ec);
   if (ec || access(opt.out_dir.c_str(), W_OK) != 0)
-    throw Error("--out " + opt.out_dir + ": cannot create or write the folder; choose a writable place");
+    throw Error("--out " + opt.out_dir + ": cannot create or write the folder (" +
+                (ec ? ec.message() : std::string(std::strerror(errno))) + "); choose a writable place");
   if (!opt.resume && fs::exists(latest))
     throw Error("--out " + opt.out_dir + ": it already holds a run; continue it with --resume or choose another folder");
 
@@ -197,7 +184,7 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
     if (opt.resume) {
       if (!fs::exists(latest))
         throw Error("--resume: " + opt.out_dir + " has no checkpoint yet (latest.txt); start it without --resume");
-      ckpt = ckpt_dir / (ReadText(latest) + ".ckpt");
+      ckpt = ckpt_dir / (ReadRunFile(latest) + ".ckpt");
     } else {
       ckpt = fs::path(opt.from_checkpoint).replace_extension(".ckpt");
       if (!fs::exists(ckpt))
@@ -206,7 +193,7 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
     }
     const fs::path json = fs::path(ckpt).replace_extension(".json");
     try {
-      state = FromJson(nlohmann::json::parse(ReadText(json.string())));
+      state = FromJson(nlohmann::json::parse(ReadRunFile(json.string())));
     } catch (const nlohmann::json::exception& e) {
       throw Error("trainer state " + json.string() + " is corrupt (" + e.what() +
                   (opt.resume ? "); delete latest.txt to restart the run" : "); choose another checkpoint"));
@@ -217,26 +204,26 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
     // the curve so far: this run's, or (--from) the other run's
     const fs::path curve_src =
         opt.resume ? fs::path(curve_path) : ckpt.parent_path().parent_path() / "learning_curve.csv";
-    const std::string old_curve = fs::exists(curve_src) ? ReadText(curve_src.string()) : std::string();
+    const std::string old_curve = fs::exists(curve_src) ? ReadRunFile(curve_src.string()) : std::string();
     if (!opt.resume) {  // the new run starts with a copy of the checkpoint
-      fs::copy_file(ckpt, ckpt_dir / ckpt.filename(), fs::copy_options::overwrite_existing);
-      fs::copy_file(json, ckpt_dir / json.filename(), fs::copy_options::overwrite_existing);
-      WriteAtomic((out / "config.yaml").string(), "# continued from " + fs::absolute(ckpt).string() + "\n" +
-                                                      config_text);
-      WriteAtomic(latest, name);
+      CopyRunFile(ckpt, ckpt_dir / ckpt.filename());
+      CopyRunFile(json, ckpt_dir / json.filename());
+      WriteFileAtomic((out / "config.yaml").string(),
+                      "# continued from " + fs::absolute(ckpt).string() + "\n" + config_text);
+      WriteFileAtomic(latest, name);
     }
     // the curve keeps the rows the checkpoint had seen
     std::istringstream curve(old_curve);
     std::string kept = kCurveHeader, line;
     std::getline(curve, line);
     for (int64_t r = 0; r < state.curve_rows && std::getline(curve, line); ++r) kept += line + "\n";
-    WriteAtomic(curve_path, kept);
+    WriteFileAtomic(curve_path, kept);
     std::fprintf(stderr, "[train] %s %s at %lld steps (stage %d)\n", opt.resume ? "resumed" : "continued from",
                  opt.resume ? name.c_str() : ckpt.c_str(), static_cast<long long>(state.steps), state.stage);
   } else {
     net.InitParams(ppo.seed);
-    WriteAtomic((out / "config.yaml").string(), config_text);
-    WriteAtomic(curve_path, kCurveHeader);
+    WriteFileAtomic((out / "config.yaml").string(), config_text);
+    WriteFileAtomic(curve_path, kCurveHeader);
   }
 
   int64_t total = 0;
@@ -249,15 +236,14 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
   std::ofstream curve(curve_path, std::ios::app);
   const auto t_start = Clock::now();
   const int64_t steps_at_start = state.steps;
-  const bool tty = isatty(STDERR_FILENO);
-  double last_status = -1e9;
+  StatusLine status(/*tty_every_s=*/1.0, /*log_every_s=*/30.0);
   bool stop_said = false;  // the user was told a stop waits for the checkpoint
 
   auto save_checkpoint = [&](bool final) {
     char name[64];
     std::snprintf(name, sizeof name, "step_%010lld", static_cast<long long>(state.steps));
-    const std::string previous = fs::exists(latest) ? ReadText(latest) : "";
-    const int64_t previous_steps = previous.empty() ? 0 : std::stoll(previous.substr(5));  // "step_N"
+    const std::string previous = fs::exists(latest) ? ReadRunFile(latest) : "";
+    const int64_t previous_steps = previous.empty() ? 0 : StepsOf(previous, latest);
     const int64_t k = ppo.keep_checkpoint_every_steps, kept_before = state.kept_steps;
     if (k > 0 && state.steps / k > previous_steps / k) state.kept_steps = state.steps;
     const std::string ckpt = (ckpt_dir / (std::string(name) + ".ckpt")).string();
@@ -265,8 +251,8 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
     std::ostringstream lr;
     lr << learn_rng;
     state.learn_rng = lr.str();
-    WriteAtomic((ckpt_dir / (std::string(name) + ".json")).string(), ToJson(state).dump(1) + "\n");
-    WriteAtomic(latest, name);  // the checkpoint exists only once this names it
+    WriteFileAtomic((ckpt_dir / (std::string(name) + ".json")).string(), ToJson(state).dump(1) + "\n");
+    WriteFileAtomic(latest, name);  // the checkpoint exists only once this names it
     // the previous one goes, unless it was the first past a multiple of
     // keep_checkpoint_every_steps (a point to branch a curriculum from)
     if (!previous.empty() && previous != name && previous_steps != kept_before) {
@@ -340,6 +326,8 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
         row.learn_s = learn_s;
         row.steps_per_s = (row_iterations * buf.samples()) / std::max(1e-9, env_s + learn_s);
         curve << CurveLine(row) << std::flush;
+        if (!curve)
+          throw Error("cannot write " + curve_path + ": " + OsReason(errno) + ", then continue with --resume");
         ++state.curve_rows;
 
         if (stop && stop->load() && !stop_said) {  // the checkpoint is a segment's end
@@ -350,16 +338,17 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
                        static_cast<long long>(segment_end), static_cast<long long>(segment_start));
         }
         const double el = std::chrono::duration<double>(Clock::now() - t_start).count();
-        if (el - last_status > (tty ? 1.0 : 30.0)) {
-          last_status = el;
+        if (status.Due(el)) {
           const double rate = (state.steps - steps_at_start) / std::max(el, 1e-9);
-          std::fprintf(stderr,
-                       "%s[train %s %d/%zu] steps %lld/%lld  %.0f steps/s  reward %.3f  success %.2f  "
-                       "episodes %lld  ETA %s%s",
-                       tty ? "\r" : "", st.name.c_str(), state.stage + 1, cfg.stages.size(),
-                       static_cast<long long>(state.steps), static_cast<long long>(total), rate,
-                       row.reward_norm, row.success, static_cast<long long>(state.episodes),
-                       Duration((total - state.steps) / std::max(rate, 1e-9)).c_str(), tty ? "   " : "\n");
+          char line[512];
+          std::snprintf(line, sizeof line,
+                        "[train %s %d/%zu] steps %lld/%lld  %.0f steps/s  reward %.3f  success %.2f  "
+                        "episodes %lld  ETA %s",
+                        st.name.c_str(), state.stage + 1, cfg.stages.size(), static_cast<long long>(state.steps),
+                        static_cast<long long>(total), rate, row.reward_norm, row.success,
+                        static_cast<long long>(state.episodes),
+                        FormatEta((total - state.steps) / std::max(rate, 1e-9)).c_str());
+          status.Print(el, line);
         }
         row = CurveRow();
         window.clear();
@@ -377,7 +366,7 @@ void Train(const TrainOptions& opt, const std::atomic<bool>* stop,
       }
     }
   }
-  if (tty) std::fprintf(stderr, "\n");
+  status.Finish();
   if (!fs::exists(out / "policy.ckpt")) save_checkpoint(true);
 }
 

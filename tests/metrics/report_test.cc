@@ -10,7 +10,9 @@
 #include <limits>
 #include <sstream>
 
+#include "colonsim/common/csv.h"
 #include "colonsim/common/error.h"
+#include "colonsim/common/fs.h"
 
 namespace colonsim::metrics {
 namespace {
@@ -121,13 +123,24 @@ TEST_F(ReportTest, TrajectoryReaderNamesTheProblem) {
     EXPECT_NE(std::string(e.what()).find("y_mm"), std::string::npos) << e.what();
   }
   std::string text = TrajectoryCsvText(SampleSteps());
-  text.replace(text.find('\n') + 1, 4, "abc,");  // corrupt line 2's time
+  const size_t row2 = text.find('\n') + 1;
+  text.replace(row2, text.find(',', row2) - row2, "abc");  // corrupt line 2's time
   WriteFileAtomic(Path("bad.csv"), text);
   try {
     ReadTrajectoryCsv(Path("bad.csv"));
     FAIL() << "no throw";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.csv:2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.csv: row 2, column 'time_s'"), std::string::npos) << e.what();
+  }
+  // a row with a field too many is refused too, not read in part
+  text = TrajectoryCsvText(SampleSteps());
+  text.insert(text.size() - 1, ",9");
+  WriteFileAtomic(Path("long.csv"), text);
+  try {
+    ReadTrajectoryCsv(Path("long.csv"));
+    FAIL() << "no throw";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("has 22 fields, the header 21"), std::string::npos) << e.what();
   }
 }
 
@@ -254,7 +267,7 @@ TEST_F(ReportTest, SummaryReaderRejectsBadFiles) {
   EXPECT_THROW(ReadSummaryJson(Path("nometrics.json")), Error);
 }
 
-TEST(FormatDoubleTest, StableTenDigits) {
+TEST(FormatDoubleTest, StableTenDigitsThatParseDoubleReadsBack) {
   EXPECT_EQ(FormatDouble(0.1), "0.1");
   EXPECT_EQ(FormatDouble(1.0 / 3.0), "0.3333333333");
   EXPECT_EQ(FormatDouble(12345678901.0), "1.23456789e+10");

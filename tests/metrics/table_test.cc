@@ -133,6 +133,35 @@ TEST(TableTest, SingleControllerHasPlainTitles) {
   EXPECT_NE(FormatTableMarkdown(t).find("| Colon | Average LD | Perforation |"), std::string::npos);
 }
 
+TEST(TableTest, RowTitleCaptionAndSeveralSummaryRows) {
+  ComparisonTable t;
+  t.controllers = {"rule-based"};
+  t.columns = {{"interventions_override", "Overrides", 1, 2}, {"success", "Success", 1, 1}};
+  t.rows = {"C1", "all (2 episodes)", "paper"};
+  t.cells = {{{{5, 1, 2}, {1, 0, 2}}}, {{{5, 1, 2}, {1, 0, 2}}}, {{{5, 1.8, 1}, {}}}};
+  t.row_title = "Run";
+  t.summary_rows = 2;
+  t.note = "per episode";
+  t.caption = "Supervision: per episode.";
+  const std::string md = FormatTableMarkdown(t);
+  EXPECT_EQ(md.rfind("Supervision: per episode.\n\n| Run | Overrides | Success |\n", 0), 0u) << md;
+  EXPECT_NE(md.find("| C1 | 5.00 ± 1.00 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| **all (2 episodes)** |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| **paper** | 5.00 ± 1.80 | - |"), std::string::npos) << md;
+  EXPECT_EQ(FormatTableCsv(t), "run,rule-based: Overrides,rule-based: Success\nC1,5.00+-1.00,1.0+-0.0\n"
+                               "all (2 episodes),5.00+-1.00,1.0+-0.0\npaper,5.00+-1.80,-\n");
+  // the rule sets both summary rows apart
+  std::istringstream in(FormatTableText(t));
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 8u);
+  EXPECT_EQ(lines[1].rfind("Run", 0), 0u);
+  EXPECT_EQ(lines[3].rfind("C1 ", 0), 0u);
+  EXPECT_EQ(lines[4], lines[2]);
+  EXPECT_EQ(lines[5].rfind("all (2 episodes)", 0), 0u);
+  EXPECT_EQ(lines[7], "(per episode)");
+}
+
 TEST(TableTest, DuplicateEntryThrows) {
   auto e = TwoByTwo();
   e.push_back(e[0]);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -79,7 +80,7 @@ TEST_F(NnCheckpointTest, RefusesBadFiles) {
   Net b(c_);
   b.InitParams(99);
   const float before = b.params()[100];
-  ExpectRefused(Path("missing.ckpt"), &b, "cannot open");
+  ExpectRefused(Path("missing.ckpt"), &b, "No such file");
   ExpectRefused(write("trunc.ckpt", {bytes.begin(), bytes.begin() + bytes.size() / 2}), &b, "CRC");
   ExpectRefused(write("short.ckpt", {bytes.begin(), bytes.begin() + 10}), &b, "magic");
   auto flipped = bytes;
@@ -96,6 +97,87 @@ TEST_F(NnCheckpointTest, RefusesBadFiles) {
   other.input_size = 128;
   Net big(other);
   ExpectRefused(p, &big, "different net");
+}
+
+TEST_F(NnCheckpointTest, LoadsTheShippedPolicies) {
+  // written by an earlier build: the format must keep reading them
+  const std::string path = std::string(COLONSIM_ROOT) + "/assets/policies/dvc_c0.ckpt";
+  const NetConfig c = ReadCheckpointConfig(path);
+  EXPECT_EQ(c, NetConfig());  // the paper's net
+  Net net(c);
+  LoadCheckpoint(path, &net, nullptr);
+  double norm = 0;
+  for (size_t i = 0; i < net.buffer_size(); ++i) norm += double(net.params()[i]) * net.params()[i];
+  EXPECT_GT(norm, 1.0);
+}
+
+TEST_F(NnCheckpointTest, BundleRoundTripsTensorsAndTheNetConfig) {
+  c_.activation = Activation::kSwish, c_.use_prev_action = true;
+  Net net(c_);
+  net.InitParams(3);
+  TensorBundle b;
+  AddNetToBundle(net, false, &b);
+  const int32_t shape[2] = {4, 5};
+  b.Add("in/shape", shape, {2});
+  b.Write(Path("b"));
+  const TensorBundle back = TensorBundle::Read(Path("b"));
+  EXPECT_EQ(NetConfigFromJson(back.meta(), "meta"), c_);
+  std::string dtype;
+  std::vector<int> dims;
+  const char* data = back.Find("in/shape", &dtype, &dims);
+  ASSERT_NE(data, nullptr);
+  EXPECT_EQ(dtype, "i32");
+  EXPECT_EQ(dims, std::vector<int>{2});
+  EXPECT_EQ(std::memcmp(data, shape, sizeof shape), 0);
+  const auto& first = net.layout().front();
+  data = back.Find("param/" + first.name, &dtype, &dims);
+  ASSERT_NE(data, nullptr);
+  EXPECT_EQ(dims, (std::vector<int>{first.rows, first.cols}));
+  EXPECT_EQ(std::memcmp(data, net.params() + first.offset, first.size() * sizeof(float)), 0);
+  EXPECT_EQ(back.Find("none", nullptr, nullptr), nullptr);
+}
+
+TEST_F(NnCheckpointTest, ReadsAManifestInTheHandWrittenLayout) {
+  // a manifest laid out as earlier builds wrote it, key for key
+  std::ofstream(Path("old.json")) << R"({"meta": {"input_size": 84, "activation": "relu", "use_prev_action": false, "hidden": 128, "lstm": 128, "branches": [3, 3, 3]},
+ "tensors": [
+  {"name": "in/x", "dtype": "f32", "shape": [2], "offset": 0, "bytes": 8}
+ ]}
+)";
+  const float x[2] = {1.5f, -2.f};
+  std::ofstream(Path("old.bin"), std::ios::binary).write(reinterpret_cast<const char*>(x), sizeof x);
+  const TensorBundle b = TensorBundle::Read(Path("old"));
+  EXPECT_EQ(NetConfigFromJson(b.meta(), "old.json"), c_);
+  const char* data = b.Find("in/x", nullptr, nullptr);
+  ASSERT_NE(data, nullptr);
+  EXPECT_EQ(std::memcmp(data, x, sizeof x), 0);
+}
+
+TEST_F(NnCheckpointTest, AMalformedManifestNamesTheFile) {
+  std::ofstream(Path("x.bin")) << "12345678";
+  auto refused = [&](const std::string& manifest, const char* what) {
+    std::ofstream(Path("x.json")) << manifest;
+    try {
+      TensorBundle::Read(Path("x"));
+      ADD_FAILURE() << "read " << manifest;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(Path("x.json")), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("hint"), std::string::npos) << e.what();
+    }
+  };
+  refused("{\"meta\": {}, \"tensors\": [", "not valid JSON");
+  refused("{\"meta\": {}}", "tensors");
+  refused(R"({"meta": {}, "tensors": [{"name": "a", "dtype": "f32", "shape": [2]}]})", "offset");
+  refused(R"({"meta": {}, "tensors": [{"name": "a", "dtype": "f32", "shape": "2", "offset": 0, "bytes": 8}]})",
+          "malformed");
+  refused(R"({"meta": {}, "tensors": [{"name": "a", "dtype": "f32", "shape": [4], "offset": 0, "bytes": 16}]})",
+          "outside");
+  EXPECT_THROW(NetConfigFromJson(R"({"input_size": 84})", "meta"), Error);
+  EXPECT_THROW(NetConfigFromJson(R"({"input_size": 84, "activation": "tanh", "use_prev_action": false,
+                                     "hidden": 128, "lstm": 128, "branches": [3]})",
+                                 "meta"),
+               Error);
 }
 
 // three Adam steps against the textbook formula in double

@@ -122,6 +122,26 @@ TEST_F(TrainerTest, BadInputFailsBeforeAnyWork) {
   EXPECT_THROW(Train(r, nullptr, nullptr), colonsim::Error);
 }
 
+TEST_F(TrainerTest, ReadsTheShippedCurvesAndNamesABadRow) {
+  const auto rows = ReadCurve(COLONSIM_ROOT "/assets/policies/dvc_c0_learning_curve.csv");
+  ASSERT_GT(rows.size(), 100u);
+  EXPECT_EQ(rows.front().steps, 2560);
+  EXPECT_GT(rows.back().steps, rows.front().steps);
+  // a column added later reads as NaN from a curve without it
+  std::ofstream(dir_ / "old.csv") << "steps,stage,episodes,success\n128,0,1,0.5\n";
+  const auto old = ReadCurve((dir_ / "old.csv").string());
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_EQ(old[0].success, 0.5);
+  EXPECT_TRUE(std::isnan(old[0].grad_norm));
+  std::ofstream(dir_ / "bad.csv") << "steps,stage,episodes,success\n128,0,1,0.5\n256,0,1,0.5x\n";
+  try {
+    ReadCurve((dir_ / "bad.csv").string());
+    ADD_FAILURE() << "read bad.csv";
+  } catch (const colonsim::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv: row 3, column 'success'"), std::string::npos) << e.what();
+  }
+}
+
 // checkpoints every 256 steps, each kept past a multiple of 512; a second
 // run branches from the 512-step one into a C1 stage (a curriculum's fork)
 TEST_F(TrainerTest, KeepsBranchPointsAndContinuesFromThem) {

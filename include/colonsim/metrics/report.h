@@ -48,15 +48,9 @@ struct SummaryFile {
 //                               plumbing
 // ---------------------------------------------------------------------------
 
-// writes `text` to `path` through `path`.tmp and a rename; throws Error naming
-// the path (e.g. missing or read-only directory) with a hint
-void WriteFileAtomic(const std::string& path, const std::string& text);
-
 // `v` to 10 significant digits, locale-independent; "nan", "inf", "-inf"
+// (colonsim::ParseDouble in common/csv.h reads it back)
 std::string FormatDouble(double v);
-// the reverse of FormatDouble (also accepts any decimal/exponent form);
-// false on anything that is not entirely a number
-bool ParseDouble(const std::string& text, double* v);
 
 // "trajectory_<k>.csv" inside `dir`
 std::string TrajectoryPath(const std::string& dir, int episode_index);
@@ -77,7 +71,8 @@ void WriteEpisodesCsv(const std::string& path, const std::vector<EpisodeMetrics>
 std::string TrajectoryCsvText(const std::vector<StepRecord>& steps);
 void WriteTrajectoryCsv(const std::string& path, const std::vector<StepRecord>& steps);
 // reads a trajectory file back (values to 10 significant digits); throws
-// Error on a missing file, a missing column or a bad number (naming the line)
+// Error on a missing file, a missing column or a bad number (naming the row
+// and column)
 std::vector<StepRecord> ReadTrajectoryCsv(const std::string& path);
 
 // ---------------------------------------------------------------------------

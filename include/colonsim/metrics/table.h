@@ -44,6 +44,9 @@ struct ComparisonTable {
   std::string note =
       "mean +- sample std over episodes; Mean row: mean of the colon means +- std across "
       "colons; TOI in minutes over successful episodes only";
+  std::string row_title = "Colon";  // the rows' column (lower case in CSV)
+  size_t summary_rows = 1;          // the last rows, set apart (the Mean row)
+  std::string caption;              // Markdown's first line; empty: "Comparison of ..."
 };
 
 // ---------------------------------------------------------------------------
@@ -70,14 +73,14 @@ ComparisonTable BuildComparisonTable(const std::vector<TableEntry>& entries,
 std::string FormatCell(const TableCell& cell, int decimals, const std::string& pm = "+-");
 
 // aligned plain text for the terminal, the group names over their columns,
-// and a note on how the values were computed
+// a rule above the summary rows, and a note on how the values were computed
 std::string FormatTableText(const ComparisonTable& table);
 
 // a GitHub Markdown table with a caption line; columns "controller: title"
-// when there is more than one controller
+// when there is more than one controller; the summary rows in bold
 std::string FormatTableMarkdown(const ComparisonTable& table);
 
-// CSV: header "colon,<controller>: <title>,...", cells "mean+-std"
+// CSV: header "<row title>,<controller>: <title>,...", cells "mean+-std"
 std::string FormatTableCsv(const ComparisonTable& table);
 
 // the two files, written atomically (Error on an unwritable path)

@@ -41,8 +41,15 @@ class TensorBundle {
   void Add(const std::string& name, const int32_t* data, std::vector<int> shape);
   // a JSON value stored under "meta" (e.g. the net config)
   void SetMeta(const std::string& json) { meta_ = json; }
-  // writes prefix.json and prefix.bin; throws Error naming the file on failure
+  // writes prefix.bin and prefix.json (atomically, each); throws Error naming
+  // the file on failure
   void Write(const std::string& prefix) const;
+  // reads both back; a missing file, malformed JSON, a missing key or a
+  // tensor outside the blob throws Error naming the file
+  static TensorBundle Read(const std::string& prefix);
+  // the data of the tensor named (with its dtype and shape), or nullptr
+  const char* Find(const std::string& name, std::string* dtype, std::vector<int>* shape) const;
+  const std::string& meta() const { return meta_; }
 
  private:
   struct Entry {
@@ -57,8 +64,12 @@ class TensorBundle {
   std::string meta_ = "{}";
 };
 
-// the net's config as JSON (for bundles)
+// the net's config as JSON (for bundles): input_size, activation,
+// use_prev_action, hidden, lstm, branches
 std::string NetConfigJson(const NetConfig& c);
+// the reverse; throws Error naming `origin` on malformed JSON, a missing key
+// or an invalid config
+NetConfig NetConfigFromJson(const std::string& json, const std::string& origin);
 // adds every parameter tensor as "param/<name>" (our layout: see ParamLayout),
 // and optionally the gradients as "grad/<name>", with the config as meta
 void AddNetToBundle(const Net& net, bool with_grads, TensorBundle* bundle);
