@@ -10,6 +10,15 @@
 #include "world_impl.h"
 
 namespace colonsim::physics {
+namespace {
+
+// a box around everything, for the node tree's leaves (see node_leaves)
+btDbvtVolume EverywhereBox() {
+  constexpr btScalar kHalfMm = 1e7;  // 10 km
+  return btDbvtVolume::FromCE(btVector3(0, 0, 0), btVector3(kHalfMm, kHalfMm, kHalfMm));
+}
+
+}  // namespace
 
 void World::Impl::ReservePatchCapacity() {
   // a patch is the nodes whose arc lies in a window of 2 x half-window; the
@@ -67,7 +76,11 @@ void World::Impl::CreatePatchBody() {
                                        nullptr, nullptr);
   btSoftBody& sb = *patch;
   node_leaves.resize(sb.m_nodes.size());
-  for (int i = 0; i < sb.m_nodes.size(); ++i) node_leaves[i] = sb.m_nodes[i].m_leaf;
+  btDbvtVolume everywhere = EverywhereBox();
+  for (int i = 0; i < sb.m_nodes.size(); ++i) {
+    node_leaves[i] = sb.m_nodes[i].m_leaf;
+    sb.m_ndbvt.update(node_leaves[i], everywhere);
+  }
   sb.m_links.reserve(std::max(max_patch_links, 1));
   sb.m_materials[0]->m_kLST = static_cast<btScalar>(ws.link_stiffness);
   sb.m_materials[0]->m_kAST = 0;
@@ -178,13 +191,11 @@ void World::Impl::BuildPatch(double center_arc) {
 void World::Impl::RefillPatchBody() {
   btSoftBody& sb = *patch;
   const int n = static_cast<int>(patch_nodes.size());
-  const btScalar margin = sb.getCollisionShape()->getMargin();
   // never past the reserve (it is the largest patch); if it were, grow:
   // every pointer into the nodes is set again below
   if (n > sb.m_nodes.capacity()) sb.m_nodes.reserve(n);
   while (static_cast<int>(node_leaves.size()) < n)
-    node_leaves.push_back(sb.m_ndbvt.insert(btDbvtVolume::FromCR(btVector3(0, 0, 0), margin),
-                                            &parked_node));
+    node_leaves.push_back(sb.m_ndbvt.insert(EverywhereBox(), &parked_node));
   sb.m_nodes.resize(n, parked_node);  // a zeroed fill (resize's default one is not)
   sb.m_X.resize(n, btVector3(0, 0, 0));
   // nodes as btSoftBody's constructor makes them: zeroed, at rest, 1 / mass
@@ -227,8 +238,6 @@ void World::Impl::RefillPatchBody() {
     nd.m_x = nd.m_q = ToBt(pos[g]);
     nd.m_v = role[g] == NodeRole::kDynamic ? ToBt(vel[g]) : btVector3(0, 0, 0);
     nd.m_f.setZero();
-    btDbvtVolume vol = btDbvtVolume::FromCR(nd.m_x, margin);
-    sb.m_ndbvt.update(nd.m_leaf, vol);  // reuses the tree's nodes
   }
   sb.updateBounds();
 }

@@ -121,8 +121,11 @@ struct World::Impl {
   // the largest patch: nodes, links and triangles reserved for
   int max_patch_nodes = 0, max_patch_links = 0, max_patch_triangles = 0;
   // Bullet's node-tree leaves, one per soft-body node slot ever made; those
-  // of unused slots stay in the tree pointing at `parked_node` (the tree only
-  // serves Bullet's collisions, which are off: contact is ours)
+  // of unused slots stay in the tree pointing at `parked_node`. The tree only
+  // serves Bullet's collisions, which are off (contact is ours), so every
+  // leaf holds one box that contains the whole colon: Bullet's per-substep
+  // leaf update then finds each node inside its leaf and moves nothing (a
+  // tree kept at the nodes' positions cost tens of ms per patch rebuild)
   std::vector<btDbvtNode*> node_leaves;
   btSoftBody::Node parked_node;  // zeroed in CreatePatchBody
 
