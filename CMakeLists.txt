@@ -10,6 +10,14 @@ endif()
 # the simulator and the learner are hot loops: optimise for this machine
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=native -DNDEBUG")
 add_compile_options(-Wall -Wextra)
+# AddressSanitizer + UBSan over everything, stopping at the first report (its
+# own build folder: cmake -B build-asan -DCOLONSIM_SANITIZE=ON
+# -DCMAKE_BUILD_TYPE=RelWithDebInfo; tools/asan_test.sh runs the suite)
+option(COLONSIM_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(COLONSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Bullet REQUIRED)
@@ -57,4 +65,5 @@ foreach(m ${COLONSIM_MODULES})
     add_subdirectory(tests/${m})
   endif()
 endforeach()
+add_subdirectory(tests/fuzz)
 add_subdirectory(tools)

@@ -54,7 +54,7 @@ void AddEvalCommand(CLI::App& app) {
     const Config root = LoadRootConfig(a->config);
     const auto colons = SplitComma(a->colons);
     if (colons.empty()) throw Error("--colon: give at least one colon (C0..C3 or a mesh path)");
-    InstallStopHandler();
+    InstallStopHandler("the finished episodes are kept in " + a->out);
     std::vector<metrics::TableEntry> entries;
     for (const auto& colon : colons) {
       EvalRequest req;

@@ -28,7 +28,7 @@ void AddTeleopCommand(CLI::App& app) {
   t->add_flag("--fast", a->fast, "do not pace the loop at the control rate (for scripted tests)");
   t->callback([a] {
     a->opt.realtime = !a->fast;
-    InstallStopHandler();
+    InstallStopHandler("the finished episodes are kept in " + a->opt.out_dir);
     RunTeleop(a->opt, LoadRootConfig(a->config), &StopRequested());
   });
 }

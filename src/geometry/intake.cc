@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <unordered_map>
 #include <vector>
 
@@ -126,7 +127,9 @@ IntakeReport RepairMesh(Mesh& mesh, double centerline_mm, const IntakeConfig& co
     throw Error("colon mesh " + path + ": fewer than 4 usable triangles after welding and dropping degenerate ones " +
                 "(a colon wall must be a surface mesh)");
 
-  const int target = static_cast<int>(std::lround(config.max_triangles_per_mm * centerline_mm));
+  // clamped: a long centreline times a large density must not wrap an int
+  const int target = static_cast<int>(
+      std::min<double>(std::lround(config.max_triangles_per_mm * centerline_mm), std::numeric_limits<int>::max()));
   internal::RepairSurface(mesh, config.max_hole_diameter_mm, target, path, &r);
   r.vertices = static_cast<int>(mesh.vertices_mm.size());
   r.triangles = static_cast<int>(mesh.triangles.size());

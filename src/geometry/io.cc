@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "colonsim/common/csv.h"
 #include "colonsim/common/error.h"
 #include "colonsim/geometry/stats.h"
 
@@ -49,14 +50,17 @@ void CheckPlyHeader(const std::string& path) {
     words >> name >> count;
     if (!words || count < 0)
       throw Error("colon mesh " + path + ": PLY header line '" + line + "' is not 'element NAME COUNT' (is the file cut?)");
-    elements += static_cast<size_t>(count);
+    // saturated past the file's size, so a sum of huge counts cannot wrap
+    const size_t n = std::min<unsigned long long>(static_cast<unsigned long long>(count), size + 1);
+    elements = std::min<size_t>(elements + n, size + 1);
   }
   if (!ended)
     throw Error("colon mesh " + path + ": its PLY header has no end_header (the file is cut or not a PLY)");
   // every element takes at least one byte (binary) or two (ASCII "0\n")
   if (elements > size - std::min<size_t>(size, header_bytes))
-    throw Error("colon mesh " + path + ": its PLY header declares " + std::to_string(elements) +
-                " elements but only " + std::to_string(size - std::min<size_t>(size, header_bytes)) +
+    throw Error("colon mesh " + path + ": its PLY header declares " +
+                (elements > size ? "more elements than the file has bytes" : std::to_string(elements) + " elements") +
+                " but only " + std::to_string(size - std::min<size_t>(size, header_bytes)) +
                 " bytes follow it (the file is cut)");
 }
 
@@ -66,8 +70,11 @@ Mesh LoadMesh(const std::string& path) {
   CheckPlyHeader(path);
   Assimp::Importer importer;
   // no vertex joining here: intake welds by position alone (assimp keeps an
-  // STL's per-face normals apart, so its joining leaves a soup)
-  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_SortByPType);
+  // STL's per-face normals apart, so its joining leaves a soup). No assimp
+  // triangulation either: on a corrupt face list it reads out of bounds or
+  // aborts on an assertion, so polygons are fanned below. Validation refuses
+  // faces that index past the vertices (a cut binary PLY).
+  const aiScene* scene = importer.ReadFile(path, aiProcess_ValidateDataStructure);
   if (!scene || !scene->mRootNode)
     throw Error("colon mesh " + path + ": cannot read it (" + importer.GetErrorString() +
                 "); any format assimp reads works: PLY, OBJ, STL, ...");
@@ -84,9 +91,16 @@ Mesh LoadMesh(const std::string& path) {
     }
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& face = am->mFaces[f];
-      if (face.mNumIndices != 3) continue;  // points and lines carry no wall
-      mesh.triangles.emplace_back(base + face.mIndices[0], base + face.mIndices[1],
-                                  base + face.mIndices[2]);
+      if (face.mNumIndices < 3) continue;  // points and lines carry no wall
+      for (unsigned k = 0; k < face.mNumIndices; ++k)
+        if (face.mIndices[k] >= am->mNumVertices)
+          throw Error("colon mesh " + path + ": face " + std::to_string(f) + " names vertex " +
+                      std::to_string(face.mIndices[k]) + " of " + std::to_string(am->mNumVertices) +
+                      " (is the file cut or corrupt?)");
+      // a polygon (a wall's quads are convex) as a fan from its first corner
+      for (unsigned k = 1; k + 1 < face.mNumIndices; ++k)
+        mesh.triangles.emplace_back(base + face.mIndices[0], base + face.mIndices[k],
+                                    base + face.mIndices[k + 1]);
     }
   }
   if (mesh.triangles.empty())
@@ -126,6 +140,57 @@ void CheckCenterlineInside(const ColonModel& model, const std::string& cl_path) 
                 " mm from the rectum); is it the centreline of this mesh, in the same frame and units?");
 }
 
+// writes beside the target and renames it into place, so a stop or a full
+// disk never leaves a cut colon file that a later load would trip over
+void WriteWhole(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw Error("colon output " + path + ": cannot write it (check the folder's permissions and free space)");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw Error("colon output " + path + ": cannot move " + tmp + " into place (" + ec.message() + ")");
+}
+
+// every centreline point lies near the mesh's bounding box: a corrupt
+// coordinate is refused before the slow repair, and before the measures walk a
+// centreline that is mostly one stray segment
+void CheckCenterlineNearMesh(const ColonModel& model, const std::string& cl_path) {
+  constexpr float kMarginMm = 50;
+  Eigen::Vector3f lo = model.mesh.vertices_mm[0], hi = lo;
+  for (const auto& v : model.mesh.vertices_mm) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  lo.array() -= kMarginMm;
+  hi.array() += kMarginMm;
+  const auto& pts = model.centerline.points_mm();
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3f p = pts[i].cast<float>();
+    if ((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all()) continue;
+    char where[128];
+    std::snprintf(where, sizeof where, "(%.1f, %.1f, %.1f)", pts[i].x(), pts[i].y(), pts[i].z());
+    throw Error("centerline " + cl_path + ": it leaves the mesh (point " + std::to_string(i + 1) + " " + where +
+                " mm lies more than 50 mm outside the mesh's bounds); is it the centreline of this mesh, in the "
+                "same frame and units?");
+  }
+}
+
+// landmarks mark where segments start: each lies on the centreline (the
+// physics' anchoring and the plots look them up by arc)
+void CheckLandmarksOnCenterline(const ColonModel& model, const std::string& lm_path, const std::string& cl_path) {
+  const double length = model.centerline.length_mm();
+  for (const Landmark& l : model.landmarks)
+    if (!(l.arc_mm >= -1.0 && l.arc_mm <= length + 1.0))
+      throw Error("landmarks " + lm_path + ": '" + l.name + "' at " + Fmt(l.arc_mm) +
+                  " mm is not on the centreline " + cl_path + " (0-" + Fmt(length) +
+                  " mm); fix or delete the landmarks, or give the centreline they belong to");
+}
+
 std::string Stem(const std::string& path) { return fs::path(path).stem().string(); }
 
 std::string Beside(const std::string& mesh_path, const std::string& suffix) {
@@ -134,54 +199,29 @@ std::string Beside(const std::string& mesh_path, const std::string& suffix) {
 }
 
 std::vector<Landmark> LoadLandmarksCsv(const std::string& path) {
+  const CsvFile f =
+      CsvFile::Read(path, "landmarks", "a header name,arc_mm, then a row per landmark (fix or delete the file)");
+  const int name = f.Column("name"), arc = f.Column("arc_mm");
   std::vector<Landmark> out;
-  std::ifstream in(path);
-  std::string line;
-  int row = 0;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty() || line.rfind("name", 0) == 0) continue;
-    const auto comma = line.find(',');
-    try {
-      if (comma == std::string::npos) throw std::invalid_argument("no comma");
-      out.push_back({line.substr(0, comma), std::stod(line.substr(comma + 1))});
-    } catch (const std::exception&) {
-      throw Error("landmarks " + path + ": row " + std::to_string(row) +
-                  " is not `name,arc_mm` (fix or delete the file)");
-    }
-  }
+  for (size_t r = 0; r < f.num_rows(); ++r) out.push_back({f.Text(r, name), f.Double(r, arc)});
   return out;
 }
 
 }  // namespace
 
 Centerline LoadCenterlineCsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in)
-    throw Error("centerline " + path + ": cannot open it (give one with --centerline, or put <stem>_centerline.csv beside the mesh)");
+  const CsvFile f = CsvFile::Read(
+      path, "centerline",
+      "a header x_mm,y_mm,z_mm, then a point per row, rectum first (give one with --centerline, or put "
+      "<stem>_centerline.csv beside the mesh)");
+  const int col[3] = {f.Column("x_mm"), f.Column("y_mm"), f.Column("z_mm")};
   std::vector<Eigen::Vector3d> pts;
-  std::string line;
-  int row = 0;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty() || line[0] == '#') continue;
-    if (row == 1 && line.find_first_of("xXyYzZ") != std::string::npos) continue;  // header
-    std::replace(line.begin(), line.end(), ',', ' ');
-    // strtod, unlike >>, reads "nan" and "inf", so they get their own message
+  for (size_t r = 0; r < f.num_rows(); ++r) {
     Eigen::Vector3d p;
-    const char* cur = line.c_str();
-    bool ok = true;
-    for (int k = 0; k < 3 && ok; ++k) {
-      char* end;
-      p[k] = std::strtod(cur, &end);
-      ok = end != cur;
-      cur = end;
+    for (int k = 0; k < 3; ++k) {
+      p[k] = f.Double(r, col[k]);
+      if (!std::isfinite(p[k])) f.Fail(r, col[k], "a NaN or infinite coordinate");
     }
-    if (!ok)
-      throw Error("centerline " + path + ": row " + std::to_string(row) +
-                  " is not three numbers x_mm,y_mm,z_mm");
-    if (!p.allFinite())
-      throw Error("centerline " + path + ": row " + std::to_string(row) + " has a NaN or infinite coordinate");
     pts.push_back(p);
   }
   if (pts.size() < 2) throw Error("centerline " + path + ": it needs at least two points, rectum first");
@@ -189,6 +229,12 @@ Centerline LoadCenterlineCsv(const std::string& path) {
   if (c.length_mm() < 100.0)
     throw Error("centerline " + path + ": it is only " + Fmt(c.length_mm()) +
                 " units long; colonsim expects millimetres (a colon is 1-1.5 m)");
+  // the measures walk the centreline in mm steps: a corrupt coordinate must
+  // not make that walk endless
+  if (c.length_mm() > 20000.0)
+    throw Error("centerline " + path + ": it is " + Fmt(c.length_mm()) +
+                " units long; colonsim expects millimetres (a colon is 1-2.5 m): is a coordinate corrupt, or "
+                "the file in micrometres?");
   return c;
 }
 
@@ -229,10 +275,12 @@ ColonModel LoadColon(const std::string& mesh_path, const std::string& centerline
     throw Error("colon " + mesh_path + ": no centreline found at " + cl +
                 " (give one with --centerline FILE.csv: x_mm,y_mm,z_mm per row, rectum first)");
   model.centerline = LoadCenterlineCsv(cl);
+  CheckCenterlineNearMesh(model, cl);
   LoadReport done;
   done.intake = RepairMesh(model.mesh, model.centerline.length_mm(), options.intake, mesh_path);
   const std::string lm = Beside(mesh_path, "_landmarks.csv");
   if (fs::exists(lm)) model.landmarks = LoadLandmarksCsv(lm);
+  CheckLandmarksOnCenterline(model, lm, cl);
   CheckCenterlineInside(model, cl);
   FinalizeColon(model);
   if (options.insufflation.enabled) done.insufflation = Insufflate(model, options.insufflation);
@@ -257,36 +305,33 @@ ColonModel LoadNamedColon(const std::string& name_or_path, const std::string& ce
 }
 
 void SaveColon(const ColonModel& model, const std::string& dir) {
-  fs::create_directories(dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error("colon output " + dir + ": cannot create the folder (" + ec.message() + "); choose a writable place");
   const std::string base = (fs::path(dir) / model.name).string();
-  {
-    std::ofstream out(base + ".ply");
-    if (!out) throw Error("colon output " + base + ".ply: cannot write (check the folder's permissions)");
-    out << "ply\nformat ascii 1.0\ncomment colonsim generated colon " << model.name << ", units mm\n"
-        << "element vertex " << model.mesh.vertices_mm.size() << "\nproperty float x\nproperty float y\n"
-        << "property float z\nelement face " << model.mesh.triangles.size()
-        << "\nproperty list uchar int vertex_indices\nend_header\n";
-    char buf[96];
-    for (const auto& v : model.mesh.vertices_mm) {
-      std::snprintf(buf, sizeof buf, "%.3f %.3f %.3f\n", v.x(), v.y(), v.z());
-      out << buf;
-    }
-    for (const auto& t : model.mesh.triangles) out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+  std::ostringstream ply;
+  ply << "ply\nformat ascii 1.0\ncomment colonsim generated colon " << model.name << ", units mm\n"
+      << "element vertex " << model.mesh.vertices_mm.size() << "\nproperty float x\nproperty float y\n"
+      << "property float z\nelement face " << model.mesh.triangles.size()
+      << "\nproperty list uchar int vertex_indices\nend_header\n";
+  char buf[96];
+  for (const auto& v : model.mesh.vertices_mm) {
+    std::snprintf(buf, sizeof buf, "%.3f %.3f %.3f\n", v.x(), v.y(), v.z());
+    ply << buf;
   }
-  {
-    std::ofstream out(base + "_centerline.csv");
-    out << "x_mm,y_mm,z_mm\n";
-    char buf[96];
-    for (const auto& p : model.centerline.points_mm()) {
-      std::snprintf(buf, sizeof buf, "%.3f,%.3f,%.3f\n", p.x(), p.y(), p.z());
-      out << buf;
-    }
+  for (const auto& t : model.mesh.triangles) ply << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+  WriteWhole(base + ".ply", ply.str());
+  std::ostringstream cl;
+  cl << "x_mm,y_mm,z_mm\n";
+  for (const auto& p : model.centerline.points_mm()) {
+    std::snprintf(buf, sizeof buf, "%.3f,%.3f,%.3f\n", p.x(), p.y(), p.z());
+    cl << buf;
   }
-  {
-    std::ofstream out(base + "_landmarks.csv");
-    out << "name,arc_mm\n";
-    for (const auto& l : model.landmarks) out << l.name << ',' << Fmt(l.arc_mm) << '\n';
-  }
+  WriteWhole(base + "_centerline.csv", cl.str());
+  std::ostringstream lm;
+  lm << "name,arc_mm\n";
+  for (const auto& l : model.landmarks) lm << l.name << ',' << Fmt(l.arc_mm) << '\n';
+  WriteWhole(base + "_landmarks.csv", lm.str());
 }
 
 }  // namespace colonsim::geometry

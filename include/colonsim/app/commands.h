@@ -10,10 +10,12 @@
 namespace colonsim::app {
 
 // the flag long commands poll: set by the first Ctrl-C (or SIGTERM) after
-// InstallStopHandler, which keep what is finished and stop; a second Ctrl-C
-// kills as usual
+// InstallStopHandler; they keep what is finished and stop. Before that call a
+// signal ends the process at once (nothing to keep); after it, a command that
+// has not returned 1.5 s after the signal is ended then, with `kept` (what
+// the files on disk hold) in the message. A second Ctrl-C kills as usual.
 const std::atomic<bool>& StopRequested();
-void InstallStopHandler();
+void InstallStopHandler(const std::string& kept = "what had finished is kept");
 
 // colons generate | colons info
 void AddColonsCommand(CLI::App& app);
