@@ -14,6 +14,7 @@
 #include "colonsim/common/error.h"
 #include "colonsim/metrics/report.h"
 #include "colonsim/metrics/table.h"
+#include "colonsim/rl/run_store.h"
 #include "colonsim/rl/trainer.h"
 
 namespace colonsim::app {
@@ -55,7 +56,7 @@ void AddSeedsCommand(CLI::App& app) {
   s->add_option("--threads", a->threads, "eval episodes in parallel")->capture_default_str();
   s->add_option("--max-steps", a->max_steps, "cap each training (smoke tests)");
   s->callback([a] {
-    InstallStopHandler();
+    InstallStopHandler("rerun the same command to continue");
     const std::string eval_path =
         a->eval_config.empty() ? std::string(COLONSIM_ROOT) + "/configs/env.yaml" : a->eval_config;
     const auto colons = SplitComma(a->colons);
@@ -70,7 +71,7 @@ void AddSeedsCommand(CLI::App& app) {
         t.out_dir = run.string();
         t.seed_override = k;
         t.max_steps = a->max_steps;
-        t.resume = fs::exists(run / "latest.txt");  // a killed run continues
+        t.resume = rl::RunStore::HoldsRun(t.out_dir);  // a killed run continues
         rl::Train(t, &StopRequested(), PlotLearningCurve);
         if (StopRequested()) throw Error("interrupted: rerun the same command to continue");
       }

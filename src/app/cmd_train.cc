@@ -10,6 +10,7 @@
 #include "colonsim/app/commands.h"
 #include "colonsim/app/plots.h"
 #include "colonsim/common/error.h"
+#include "colonsim/rl/run_store.h"
 #include "colonsim/rl/trainer.h"
 
 namespace colonsim::app {
@@ -32,6 +33,17 @@ std::vector<double> TrailingMean(const std::vector<double>& y, int window) {
     if (n > 0) out[i] = sum / n;
   }
   return out;
+}
+
+// the run folder against --resume / --from, in the flags' words (the trainer
+// refuses the same in its own)
+void CheckRunFlags(const rl::TrainOptions& o) {
+  const bool holds_run = rl::RunStore::HoldsRun(o.out_dir);
+  if (o.resume && !holds_run)
+    throw Error("--resume: " + o.out_dir + " has no checkpoint yet (latest.txt); hint: start it without --resume");
+  if (!o.resume && holds_run)
+    throw Error("--out " + o.out_dir +
+                " already holds a run; hint: continue it with --resume, or choose another folder");
 }
 
 }  // namespace
@@ -112,17 +124,24 @@ void AddTrainCommand(CLI::App& app) {
   auto* t = app.add_subcommand("train", "Train a DVC policy by PPO (in process)");
   t->add_option("--config", opt->config_path, "training config (YAML)")->capture_default_str();
   t->add_option("--out", opt->out_dir, "run folder")->required();
-  t->add_flag("--resume", opt->resume, "continue the run in --out from its last checkpoint");
+  auto* resume = t->add_flag("--resume", opt->resume, "continue the run in --out from its last checkpoint");
   t->add_option("--from", opt->from_checkpoint,
-                "start the new run in --out from another run's checkpoint (RUN/checkpoints/step_N.ckpt)");
+                "start the new run in --out from another run's checkpoint (RUN/checkpoints/step_N.ckpt)")
+      ->excludes(resume);
   t->add_option("--seed", opt->seed_override, "run seed (overrides ppo.seed)");
   t->add_option("--max-steps", opt->max_steps, "stop after this many env steps (smoke tests)");
   t->add_option("--curve-every", opt->rows_every_iterations, "PPO iterations per learning-curve row")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   t->callback([opt] {
-    InstallStopHandler();  // finish the segment, checkpoint, stop
-    rl::Train(*opt, &StopRequested(), PlotLearningCurve);
+    // a segment that ends within the grace is checkpointed; otherwise the run
+    // goes on from the last checkpoint, where --resume would restart anyway
+    InstallStopHandler("--resume continues the run in " + opt->out_dir + " from its last checkpoint");
+    CheckRunFlags(*opt);
+    const rl::TrainSummary run = rl::Train(*opt, &StopRequested(), PlotLearningCurve);
+    if (run.stopped)
+      std::fprintf(stderr, "[train] stopped at %lld steps; --resume continues the run\n",
+                   static_cast<long long>(run.steps));
     PlotLearningCurve(opt->out_dir);  // also when --resume found the run finished
     const std::string& out = opt->out_dir;
     std::printf("run: %s\n", out.c_str());

@@ -32,14 +32,16 @@ NetShape ComputeShape(const NetConfig& c, const std::string& origin) {
                 " is outside [36, 1024] (the paper uses 128; 84 also works)");
   if (c.hidden < 1 || c.hidden > 4096 || c.lstm < 1 || c.lstm > 4096)
     throw Error(origin + ": hidden and lstm must be in [1, 4096] (the paper uses 128)");
-  if (c.branches.empty() || c.branches.size() > 8)
-    throw Error(origin + ": branches must list 1 to 8 action branches (the paper: 3 3 3)");
-  NetShape s;
-  for (int b : c.branches) {
-    if (b < 1 || b > 64) throw Error(origin + ": each branch needs 1 to 64 actions");
-    s.act_dim += b;
+  if (c.branches != std::vector<int>(kNumBranches, kBranchSize)) {
+    std::string got;
+    for (int b : c.branches) got += " " + std::to_string(b);
+    throw Error(origin + ": branches are" + (got.empty() ? " none" : got) +
+                "; hint: the task has three branches of three actions (pitch, yaw, roll: -1, 0, +1), "
+                "branches 3 3 3");
   }
-  s.num_branches = static_cast<int>(c.branches.size());
+  NetShape s;
+  s.act_dim = kNumBranches * kBranchSize;
+  s.num_branches = kNumBranches;
   s.s0 = c.input_size;
   s.p1 = (s.s0 - kConv1K) / kConv1Stride + 1;
   s.p2 = (s.p1 - kConv2K) / kConv2Stride + 1;

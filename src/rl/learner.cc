@@ -18,7 +18,7 @@ Learner::Learner(nn::Net* net, const PpoConfig& config)
     : net_(net), config_(config), adam_(net->buffer_size()) {}
 
 UpdateStats Learner::Update(const RolloutBuffer& buf, double progress, std::mt19937_64& rng) {
-  const int L = buf.seq_len, B = buf.branches, H = buf.lstm, A = 3 * B, F = buf.frame_bytes;
+  const int L = buf.seq_len, B = buf.branches, H = buf.lstm, A = B * nn::kBranchSize, F = buf.frame_bytes;
   const int seqs_per_mb = config_.minibatch_size / L, n_mb = config_.minibatch_size;
   UpdateStats st;
   st.learning_rate = Scheduled(config_.lr_schedule, config_.learning_rate, 1e-10, progress);
@@ -80,7 +80,6 @@ UpdateStats Learner::Update(const RolloutBuffer& buf, double progress, std::mt19
 
       LossInput li;
       li.n = n_mb;
-      li.branches = B;
       li.logits = logits_.data();
       li.values = values_.data();
       li.actions = actions_.data();

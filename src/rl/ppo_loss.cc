@@ -9,7 +9,7 @@ namespace colonsim::rl {
 
 LossStats PpoLoss(const LossInput& in, const PpoCoefs& k, float* dlogits, float* dvalues) {
   LossStats st;
-  const int B = in.branches, A = 3 * B;
+  constexpr int B = nn::kNumBranches, K = nn::kBranchSize, A = B * K;
   int real = 0;
   for (int s = 0; s < in.n; ++s) real += !in.mask || in.mask[s];
   std::fill_n(dlogits, static_cast<size_t>(in.n) * A, 0.f);
@@ -19,11 +19,11 @@ LossStats PpoLoss(const LossInput& in, const PpoCoefs& k, float* dlogits, float*
   for (int s = 0; s < in.n; ++s) {
     if (in.mask && !in.mask[s]) continue;
     // per-branch softmax; the joint log-prob is the sum over branches
-    double p[16][3], logp = 0, entropy = 0, branch_h[16];
+    double p[B][K], logp = 0, entropy = 0, branch_h[B];
     for (int b = 0; b < B; ++b) {
-      Softmax({in.logits + static_cast<size_t>(s) * A + 3 * b, 3}, p[b]);
+      Softmax({in.logits + static_cast<size_t>(s) * A + K * b, K}, p[b]);
       double h = 0;
-      for (int j = 0; j < 3; ++j) h -= p[b][j] > 0 ? p[b][j] * std::log(p[b][j]) : 0.0;
+      for (int j = 0; j < K; ++j) h -= p[b][j] > 0 ? p[b][j] * std::log(p[b][j]) : 0.0;
       branch_h[b] = h;
       entropy += h;
       const int a = in.actions[s * B + b];
@@ -42,8 +42,8 @@ LossStats PpoLoss(const LossInput& in, const PpoCoefs& k, float* dlogits, float*
     st.entropy += entropy * inv;
     for (int b = 0; b < B; ++b) {
       const int a = in.actions[s * B + b];
-      float* d = dlogits + static_cast<size_t>(s) * A + 3 * b;
-      for (int j = 0; j < 3; ++j) {
+      float* d = dlogits + static_cast<size_t>(s) * A + K * b;
+      for (int j = 0; j < K; ++j) {
         // d logp / dz_j = [j == a] - p_j ; d H / dz_j = -p_j (log p_j + H)
         const double dlogp = (j == a ? 1.0 : 0.0) - p[b][j];
         const double dh = -p[b][j] * (std::log(std::max(p[b][j], 1e-30)) + branch_h[b]);

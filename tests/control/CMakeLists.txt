@@ -1,2 +1,3 @@
 colonsim_add_test(control_test SOURCES controller_test.cc oracle_test.cc DEPS colonsim_control colonsim_render)
 colonsim_add_test(supervisor_test SOURCES supervisor_test.cc DEPS colonsim_control colonsim_render)
+colonsim_add_test(policy_runner_test SOURCES policy_runner_test.cc DEPS colonsim_control)

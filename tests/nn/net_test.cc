@@ -314,6 +314,11 @@ TEST(NnNetTest, ConfigIsStrict) {
   EXPECT_TRUE(c.use_prev_action);
   EXPECT_THROW(NetConfigFromConfig(Config::LoadString("activation: tanh\n", "t")), Error);
   EXPECT_THROW(NetConfigFromConfig(Config::LoadString("input_size: 20\n", "t")), Error);
+  // the learner and the policy runner take the task's three branches of three actions only
+  NetConfig two_branches;
+  two_branches.branches = {3, 3};
+  EXPECT_THROW(two_branches.Validate("t"), Error);
+  EXPECT_THROW(Net{two_branches}, Error);
   NetConfig bad;
   bad.use_prev_action = true;
   Net net(bad);

@@ -71,7 +71,6 @@ std::vector<double> ActionLogProbs(const Outputs& o, const RolloutBuffer& b) {
 LossStats BatchLoss(const Outputs& o, const RolloutBuffer& b, const PpoConfig& p) {
   LossInput li;
   li.n = b.samples();
-  li.branches = b.branches;
   li.logits = o.logits.data();
   li.values = o.values.data();
   li.actions = b.actions.data();

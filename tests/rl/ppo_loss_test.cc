@@ -9,13 +9,12 @@ namespace colonsim::rl {
 namespace {
 
 struct Case {
-  int n = 5, branches = 3;
+  int n = 5;  // samples
   std::vector<float> logits, values, old_logp, old_values, adv, ret;
   std::vector<int32_t> actions;
   LossInput Input() const {
     LossInput in;
     in.n = n;
-    in.branches = branches;
     in.logits = logits.data();
     in.values = values.data();
     in.actions = actions.data();

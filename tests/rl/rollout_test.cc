@@ -109,22 +109,5 @@ TEST(RolloutCollectorTest, TruncatedEpisodeBootstrapsFromItsFinalState) {
   EXPECT_GT(std::abs(b.final_values[e * T + 4] - value), 1e-4) << "zero-memory value " << value;
 }
 
-TEST(SampleActionsTest, FollowsTheSoftmaxAndReturnsItsLogProb) {
-  std::mt19937_64 rng(3);
-  const float logits[6] = {0.f, std::log(2.f), std::log(7.f), 5.f, 5.f, 5.f};
-  int counts[3] = {0, 0, 0};
-  const int n = 20000;
-  for (int k = 0; k < n; ++k) {
-    int32_t a[2];
-    const float lp = SampleActions(logits, 2, rng, a);
-    ++counts[a[0]];
-    const double expect = std::log((a[0] == 0 ? 1.0 : a[0] == 1 ? 2.0 : 7.0) / 10.0) + std::log(1.0 / 3);
-    ASSERT_NEAR(lp, expect, 1e-5);
-  }
-  EXPECT_NEAR(counts[0] / double(n), 0.1, 0.01);
-  EXPECT_NEAR(counts[1] / double(n), 0.2, 0.01);
-  EXPECT_NEAR(counts[2] / double(n), 0.7, 0.01);
-}
-
 }  // namespace
 }  // namespace colonsim::rl

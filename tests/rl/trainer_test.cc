@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "colonsim/common/error.h"
+#include "colonsim/rl/run_store.h"
 
 namespace colonsim::rl {
 namespace {

@@ -1,14 +1,15 @@
 // A trained actor-critic (nn::Net checkpoint) as a Policy: one frame in, one
-// discrete action per branch out, its LSTM memory carried across steps.
+// discrete action per branch out, its LSTM memory carried across steps by a
+// one-env PolicyRunner, as in training.
 #ifndef COLONSIM_CONTROL_NETWORK_POLICY_H_
 #define COLONSIM_CONTROL_NETWORK_POLICY_H_
 
 #include <memory>
 #include <random>
 #include <string>
-#include <vector>
 
 #include "colonsim/control/controller.h"
+#include "colonsim/control/policy_runner.h"
 #include "colonsim/nn/net.h"
 
 namespace colonsim::control {
@@ -25,9 +26,7 @@ class NetworkPolicy : public Policy {
 
  private:
   std::unique_ptr<nn::Net> net_;
-  std::vector<float> h_, c_, logits_;
-  std::vector<int32_t> prev_;
-  float value_ = 0;
+  std::unique_ptr<PolicyRunner> runner_;  // acts with net_
   std::mt19937_64 rng_;
 };
 

@@ -21,6 +21,14 @@ const char* ActivationName(Activation a);
 // the inverse of ActivationName; throws Error naming `origin` on an unknown name
 Activation ParseActivation(const std::string& name, const std::string& origin);
 
+// ------------------------------- action space -------------------------------
+// The task's actions: three branches (pitch, yaw, roll), each of three actions
+// (rotate -1, 0 or +1). The net's layers take any branch sizes, but the
+// learner and the policy runner take exactly these, so ComputeShape refuses
+// any other `branches`.
+inline constexpr int kNumBranches = 3;
+inline constexpr int kBranchSize = 3;
+
 // --------------------------------- config -----------------------------------
 struct NetConfig {
   int input_size = 128;           // square RGB input, pixels per side (paper: 128)
@@ -28,9 +36,10 @@ struct NetConfig {
   bool use_prev_action = false;   // previous actions (one-hot) join the LSTM input
   int hidden = 128;               // dense layer after the convs (paper)
   int lstm = 128;                 // LSTM units (paper)
-  std::vector<int> branches = {3, 3, 3};  // discrete action branches
+  std::vector<int> branches = std::vector<int>(kNumBranches, kBranchSize);  // action branches: 3 3 3 only
 
-  // throws Error (naming `origin`) when the sizes cannot make a network
+  // throws Error (naming `origin`) when the sizes cannot make a network or
+  // the branches are not the task's
   void Validate(const std::string& origin) const;
   bool operator==(const NetConfig& o) const = default;
 };
@@ -59,7 +68,8 @@ struct NetShape {
   int num_branches = 0;
 };
 
-// derives the layer sizes; throws Error naming `origin` if the input is too small
+// derives the layer sizes; throws Error naming `origin` if the input is too
+// small or the branches are not kNumBranches of kBranchSize
 NetShape ComputeShape(const NetConfig& c, const std::string& origin = "NetConfig");
 
 }  // namespace colonsim::nn

@@ -11,6 +11,8 @@
 
 #include <cstdint>
 
+#include "colonsim/nn/net_config.h"
+
 namespace colonsim::rl {
 
 struct PpoCoefs {
@@ -19,13 +21,13 @@ struct PpoCoefs {
   double entropy_coef = 0.01;
 };
 
-// one minibatch of n samples (pointers into a rollout buffer); shapes: B
-// branches of 3 actions each
+// one minibatch of n samples (pointers into a rollout buffer); shapes: B =
+// nn::kNumBranches branches of K = nn::kBranchSize actions
 struct LossInput {
-  int n = 0, branches = 3;
-  const float* logits = nullptr;     // [n, 3B] network output
-  const float* values = nullptr;     // [n]     network output
-  const int32_t* actions = nullptr;  // [n, B]  taken, 0..2
+  int n = 0;
+  const float* logits = nullptr;     // [n, B*K] network output
+  const float* values = nullptr;     // [n]      network output
+  const int32_t* actions = nullptr;  // [n, B]   taken, 0..K-1
   const float* old_logp = nullptr;   // [n]
   const float* old_values = nullptr; // [n]
   const float* advantages = nullptr; // [n] (already normalised if wanted)
@@ -39,7 +41,7 @@ struct LossStats {
   double clip_fraction = 0;
 };
 
-// returns the loss terms; writes dLoss/dlogits [n, 3B] and dLoss/dvalues [n]
+// returns the loss terms; writes dLoss/dlogits [n, B*K] and dLoss/dvalues [n]
 // (zero for padding)
 LossStats PpoLoss(const LossInput& in, const PpoCoefs& coefs, float* dlogits, float* dvalues);
 

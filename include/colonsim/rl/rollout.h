@@ -8,9 +8,11 @@
 
 #include <cstdint>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "colonsim/control/policy_runner.h"
 #include "colonsim/env/vec_env.h"
 #include "colonsim/nn/net.h"
 #include "colonsim/rl/ppo_config.h"
@@ -61,8 +63,11 @@ struct EpisodeStat {
   int perforations = 0;
 };
 
+// steps N envs with the current policy through a control::PolicyRunner,
+// which carries each env's memory, and records what PPO needs
 class RolloutCollector {
  public:
+  // `envs` and `net` are borrowed; `seed` seeds the action sampling
   RolloutCollector(env::VecEnv* envs, nn::Net* net, uint64_t seed);
 
   // resets every env and the recurrent state (a run's start, or a resume)
@@ -75,42 +80,38 @@ class RolloutCollector {
   // RNG state, for checkpoints (sampling must continue identically)
   std::string rng_state() const;
   void set_rng_state(const std::string& s);
-  // wall-clock seconds spent in the network's inference
+  // wall-clock seconds spent in the policy's forward passes
   double infer_seconds() const { return infer_s_; }
   void reset_infer_seconds() { infer_s_ = 0; }
 
  private:
-  // one step of every env's policy on `obs`, advancing the memory (zeroed
-  // first where an episode starts)
-  void Infer(const uint8_t* obs);
+  // step t's observations, the policy's input memory and its choice, into
+  // `buffer`; the envs' actions ready to step
+  void Act(int t, RolloutBuffer* buffer);
+  // step t's rewards and ends into `buffer`; finished episodes into finished_
+  void Record(int t, RolloutBuffer* buffer);
   // final_values of step t: the value of each truncated env's final
-  // observation under the memory its episode had reached (one inference for
-  // those envs only, none when no env was truncated)
+  // observation under the memory its episode had reached (one forward pass
+  // for those envs only, none when no env was truncated)
   void ValueOfTruncated(int t, RolloutBuffer* buffer);
-  // net_->Infer, its time added to infer_seconds
-  void TimedInfer(const nn::SeqBatch& in, float* logits, float* value, float* h_out, float* c_out);
+  // the runner's PeekValues, its time added to infer_seconds
+  std::span<const float> TimedPeek(std::span<const int> envs, const uint8_t* obs);
 
   env::VecEnv* envs_;
-  nn::Net* net_;
+  control::PolicyRunner runner_;
   std::mt19937_64 rng_;
-  int e_, b_, h_;
-  nn::Buffer<float> h_state_, c_state_, logits_, value_;
-  std::vector<int32_t> prev_;       // [E, B]
+  int e_;
   std::vector<uint8_t> start_;      // [E] the current observation begins an episode
   std::vector<env::Action> actions_;
-  // the truncated envs' batch for ValueOfTruncated, sized for all E
+  std::vector<int> all_envs_;       // 0..E-1
+  // the truncated envs and their final observations, sized for all E
   std::vector<int> truncated_envs_;
   std::vector<uint8_t> final_obs_;
-  std::vector<int32_t> final_prev_;
-  nn::Buffer<float> final_h_, final_c_, final_logits_, final_value_;
   std::vector<double> ep_return_;
   std::vector<int> ep_len_;
   std::vector<EpisodeStat> finished_;
   double infer_s_ = 0;
 };
-
-// samples one action per branch from logits [B*3]; returns the log-prob
-float SampleActions(const float* logits, int branches, std::mt19937_64& rng, int32_t* out);
 
 }  // namespace colonsim::rl
 
