@@ -15,9 +15,9 @@ using Eigen::Vector3d;
 
 // a corner of a pushed triangle moves at most this many times the push
 // (ours): with equal masses no corner needs more than ~1.1x; a light corner
-// beside heavy ones took push / weight and was flung 60 mm across the lumen
-// (C1's hepatic flexure). A speed cap on wall nodes (1 m/s) was tried too:
-// it changed ordinary episodes (DVC_C0 on C0 10/10 -> 7/10) and is not used.
+// beside heavy ones would move push / weight, far enough to fling it across
+// the lumen (C1's hepatic flexure). The cap bounds position, not speed: a
+// speed cap on wall nodes changes ordinary episodes.
 constexpr double kMaxCornerShare = 3.0;
 
 // closest point of triangle abc to p (Ericson, Real-Time Collision Detection
@@ -121,126 +121,185 @@ bool SegmentHitsTriangle(const Vector3d& p0, const Vector3d& p1, const Vector3d&
   return true;
 }
 
+// the capsule as its axis segment p0 -> p1 (unit direction u) and radius
+struct CapsuleAxis {
+  Vector3d center, u, p0, p1;
+  double r, hs;  // radius, half segment length
+};
+
+// one triangle's contact with the capsule: the point that must move, its
+// barycentric weights, and how far along which normal
+struct TriangleContact {
+  Vector3d bary, normal, point;
+  double push = 0;
+};
+
+// the contact of triangle n[0..2] with the capsule, false if they are apart.
+// `lumen_point` lies in the lumen (outward normals point away from it);
+// `use_history`: the nodes' m_q hold the substep's start, whose side of the
+// capsule the wall keeps
+bool FindContact(const CapsuleAxis& cap, const Vector3d& lumen_point, btSoftBody::Node* const n[3],
+                 bool use_history, TriangleContact* out) {
+  const double r = cap.r, hs = cap.hs;
+  const Vector3d &p0 = cap.p0, &p1 = cap.p1, &u = cap.u;
+  const Vector3d a = ToEigen(n[0]->m_x), b = ToEigen(n[1]->m_x), c = ToEigen(n[2]->m_x);
+  Vector3d bary, normal, contact_point, on_axis;
+  const bool pierced = SegmentHitsTriangle(p0, p1, a, b, c, &bary);
+  if (pierced) {
+    contact_point = on_axis = bary[0] * a + bary[1] * b + bary[2] * c;
+    normal = (b - a).cross(c - a).normalized();
+    if (normal.dot(contact_point - lumen_point) < 0) normal = -normal;
+  } else {
+    const SegTri st = ClosestSegmentTriangle(p0, p1, a, b, c);
+    if (st.dist2 >= r * r) return false;
+    bary = st.bary;
+    contact_point = bary[0] * a + bary[1] * b + bary[2] * c;
+    on_axis = st.on_axis;
+    const double d = std::sqrt(st.dist2);
+    normal = d > 1e-9 ? Vector3d((contact_point - on_axis) / d) : u.unitOrthogonal();
+  }
+  // keep the side the wall was on at the start of the substep: a node
+  // pulled fast by springs or links can cross the axis within a substep
+  // and would otherwise be pushed out on the far side (tunnelling)
+  if (use_history) {
+    const Vector3d qa = ToEigen(n[0]->m_q), qb = ToEigen(n[1]->m_q), qc = ToEigen(n[2]->m_q);
+    const Vector3d before = bary[0] * qa + bary[1] * qb + bary[2] * qc;
+    if (pierced) {
+      Vector3d unused;
+      if (!SegmentHitsTriangle(p0, p1, qa, qb, qc, &unused) && (before - contact_point).dot(normal) < 0)
+        normal = -normal;
+    } else {
+      const double tb = std::clamp((before - cap.center).dot(u), -hs, hs);
+      const Vector3d radial_before = before - (cap.center + tb * u);
+      if (radial_before.norm() > 1e-6 && radial_before.dot(normal) < 0) normal = radial_before.normalized();
+    }
+  }
+  // how far the contact point must move along the normal to clear the capsule
+  double push;
+  if (pierced) {
+    // along the face normal the whole plane must clear the capsule: up to
+    // r + 22 mm when the wall runs along the axis (a narrow, curved lumen
+    // where the capsule's axis grazes the wall); moving the small triangle
+    // straight away from the axis needs only r + its radial extent, so
+    // take the shorter of the two
+    auto plane_push = [&](const Vector3d& nrm) {
+      return r + std::max({0.0, (p0 - contact_point).dot(nrm), (p1 - contact_point).dot(nrm)});
+    };
+    push = plane_push(normal);
+    // placed across a fold (a narrow CT lumen; no history to keep a side):
+    // out past whichever cap is nearer
+    if (!use_history && plane_push(-normal) < push) {
+      normal = -normal;
+      push = plane_push(normal);
+    }
+    Vector3d radial = normal - normal.dot(u) * u;
+    if (radial.norm() > 1e-3) {
+      radial.normalize();
+      const double lowest = std::min(
+          {(a - cap.center).dot(radial), (b - cap.center).dot(radial), (c - cap.center).dot(radial)});
+      const double push_radial = r - lowest;
+      if (push_radial < push) {
+        push = push_radial;
+        normal = radial;
+      }
+    }
+  } else {
+    push = r - (contact_point - on_axis).dot(normal);
+  }
+  if (push <= 0) return false;
+  *out = {bary, normal, contact_point, push};
+  return true;
+}
+
+// the capsule's velocities and inverse mass, updated contact by contact
+// (sequential impulses, so heavy wall nodes cannot overshoot the light capsule)
+struct CapsuleMotion {
+  Vector3d v, w;
+  double inv_mass;
+  Eigen::Matrix3d inv_inertia;
+};
+
+// an inelastic normal impulse between the contact point and the capsule, and
+// Coulomb friction on the tangential slip (at most friction x the normal one)
+void ExchangeImpulse(btSoftBody::Node* const n[3], const double im[3], double w_wall,
+                     const TriangleContact& ct, const Vector3d& center, double friction,
+                     CapsuleMotion* cm) {
+  const Vector3d& bary = ct.bary;
+  const Vector3d& normal = ct.normal;
+  Vector3d v_point = Vector3d::Zero();
+  for (int k = 0; k < 3; ++k) v_point += bary[k] * ToEigen(n[k]->m_v);
+  const Vector3d arm = ct.point - center;
+  const double vn = (v_point - cm->v - cm->w.cross(arm)).dot(normal);
+  if (vn >= 0) return;
+  const Vector3d arm_n = arm.cross(normal);
+  const double j = -vn / (w_wall + cm->inv_mass + arm_n.dot(cm->inv_inertia * arm_n));
+  const Vector3d v_rel = v_point - cm->v - cm->w.cross(arm);
+  Vector3d slip = v_rel - v_rel.dot(normal) * normal;
+  Vector3d impulse = j * normal;
+  const double slip_speed = slip.norm();
+  if (slip_speed > 1e-9 && friction > 0) {
+    const Vector3d tangent = slip / slip_speed;
+    const Vector3d arm_t = arm.cross(tangent);
+    const double jt_stop = slip_speed / (w_wall + cm->inv_mass + arm_t.dot(cm->inv_inertia * arm_t));
+    impulse -= std::min(jt_stop, friction * j) * tangent;
+  }
+  for (int k = 0; k < 3; ++k) n[k]->m_v += ToBt((bary[k] * im[k]) * impulse);
+  cm->v -= cm->inv_mass * impulse;
+  cm->w -= cm->inv_inertia * arm.cross(impulse);
+}
+
 }  // namespace
+
+void World::Impl::GatherContactCandidates(const Vector3d& center, const Vector3d& u) {
+  // triangles whose bounding sphere comes near the capsule (with slack for
+  // the pushes of later passes)
+  constexpr double kSlackMm = 5.0;
+  const double r = radius_mm, hs = half_segment_mm;
+  const btSoftBody::tNodeArray& nodes = patch->m_nodes;
+  std::vector<int>& near = contact_candidates;
+  near.clear();
+  for (int i = 0; i < static_cast<int>(patch_triangles.size()); ++i) {
+    const Eigen::Vector3i& t = patch_triangles[i];
+    if (nodes[t[0]].m_im + nodes[t[1]].m_im + nodes[t[2]].m_im <= 0) continue;
+    const Vector3d a = ToEigen(nodes[t[0]].m_x), b = ToEigen(nodes[t[1]].m_x), c = ToEigen(nodes[t[2]].m_x);
+    const Vector3d centroid = (a + b + c) / 3.0;
+    const double bound2 = std::max(
+        {(a - centroid).squaredNorm(), (b - centroid).squaredNorm(), (c - centroid).squaredNorm()});
+    const double ta = std::clamp((centroid - center).dot(u), -hs, hs);
+    const double reach = r + std::sqrt(bound2) + kSlackMm;
+    if ((centroid - (center + ta * u)).squaredNorm() <= reach * reach) near.push_back(i);
+  }
+}
 
 void World::Impl::ResolveContacts(bool transfer) {
   // m_q holds the substep's start positions only while stepping
   const bool use_history = transfer;
   const CapsuleState s = ReadCapsule();
   const Vector3d u = s.Forward();
-  const double r = radius_mm, hs = half_segment_mm;
-  const Vector3d p0 = s.center - hs * u, p1 = s.center + hs * u;
+  const CapsuleAxis cap{s.center, u, s.center - half_segment_mm * u, s.center + half_segment_mm * u,
+                        radius_mm, half_segment_mm};
   // outward from the lumen, for a face the axis pierces
-  const geometry::CenterlineProjection pc =
-      model.centerline.ProjectNear(s.center, hint_segment, 60);
-  // the capsule's velocity, updated contact by contact (sequential impulses,
-  // so heavy wall nodes cannot overshoot the light capsule)
-  Vector3d v_c = s.velocity, w_c = s.angular_velocity;
-  const double im_c = transfer ? 1.0 / cfg.capsule.mass_kg : 0.0;
+  const geometry::CenterlineProjection pc = model.centerline.ProjectNear(s.center, hint_segment, 60);
   const Eigen::Matrix3d rot = s.orientation.toRotationMatrix();
-  const Eigen::Matrix3d inv_inertia =
-      transfer ? Eigen::Matrix3d(rot * inertia_local.cwiseInverse().asDiagonal() * rot.transpose())
-               : Eigen::Matrix3d::Zero();
-
-  // triangles whose bounding sphere comes near the capsule (with slack for
-  // the pushes of later passes)
-  constexpr double kSlackMm = 5.0;
-  btSoftBody::tNodeArray& nodes = patch->m_nodes;
-  std::vector<int>& near = contact_candidates;
-  near.clear();
-  for (int i = 0; i < static_cast<int>(patch_triangles.size()); ++i) {
-    const Eigen::Vector3i& t = patch_triangles[i];
-    if (nodes[t[0]].m_im + nodes[t[1]].m_im + nodes[t[2]].m_im <= 0) continue;
-    const Vector3d a = ToEigen(nodes[t[0]].m_x), b = ToEigen(nodes[t[1]].m_x),
-                   c = ToEigen(nodes[t[2]].m_x);
-    const Vector3d centroid = (a + b + c) / 3.0;
-    const double bound2 = std::max({(a - centroid).squaredNorm(), (b - centroid).squaredNorm(),
-                                    (c - centroid).squaredNorm()});
-    const double ta = std::clamp((centroid - s.center).dot(u), -hs, hs);
-    const double reach = r + std::sqrt(bound2) + kSlackMm;
-    if ((centroid - (s.center + ta * u)).squaredNorm() <= reach * reach) near.push_back(i);
-  }
+  CapsuleMotion cm{s.velocity, s.angular_velocity, transfer ? 1.0 / cfg.capsule.mass_kg : 0.0,
+                   transfer ? Eigen::Matrix3d(rot * inertia_local.cwiseInverse().asDiagonal() * rot.transpose())
+                            : Eigen::Matrix3d::Zero()};
+  GatherContactCandidates(s.center, u);
 
   // Gauss-Seidel passes: a push of one triangle moves its neighbours' corners
   constexpr int kPasses = 4;
+  btSoftBody::tNodeArray& nodes = patch->m_nodes;
   for (int pass = 0; pass < kPasses; ++pass) {
     bool moved = false;
-    for (int ti : near) {
+    for (int ti : contact_candidates) {
       const Eigen::Vector3i& t = patch_triangles[ti];
       btSoftBody::Node* n[3] = {&nodes[t[0]], &nodes[t[1]], &nodes[t[2]]};
+      TriangleContact ct;
+      if (!FindContact(cap, pc.point_mm, n, use_history, &ct)) continue;
+      if (ct.push > 1e-3) moved = true;
       const double im[3] = {n[0]->m_im, n[1]->m_im, n[2]->m_im};
-      const Vector3d a = ToEigen(n[0]->m_x), b = ToEigen(n[1]->m_x), c = ToEigen(n[2]->m_x);
-
-      Vector3d bary, normal, contact_point, on_axis;
-      const bool pierced = SegmentHitsTriangle(p0, p1, a, b, c, &bary);
-      if (pierced) {
-        contact_point = on_axis = bary[0] * a + bary[1] * b + bary[2] * c;
-        normal = (b - a).cross(c - a).normalized();
-        if (normal.dot(contact_point - pc.point_mm) < 0) normal = -normal;
-      } else {
-        const SegTri st = ClosestSegmentTriangle(p0, p1, a, b, c);
-        if (st.dist2 >= r * r) continue;
-        bary = st.bary;
-        contact_point = bary[0] * a + bary[1] * b + bary[2] * c;
-        on_axis = st.on_axis;
-        const double d = std::sqrt(st.dist2);
-        normal = d > 1e-9 ? Vector3d((contact_point - on_axis) / d) : u.unitOrthogonal();
-      }
-      // keep the side the wall was on at the start of the substep: a node
-      // pulled fast by springs or links can cross the axis within a substep
-      // and would otherwise be pushed out on the far side (tunnelling)
-      if (use_history) {
-        const Vector3d qa = ToEigen(n[0]->m_q), qb = ToEigen(n[1]->m_q), qc = ToEigen(n[2]->m_q);
-        const Vector3d before = bary[0] * qa + bary[1] * qb + bary[2] * qc;
-        if (pierced) {
-          Vector3d unused;
-          if (!SegmentHitsTriangle(p0, p1, qa, qb, qc, &unused) &&
-              (before - contact_point).dot(normal) < 0)
-            normal = -normal;
-        } else {
-          const double tb = std::clamp((before - s.center).dot(u), -hs, hs);
-          const Vector3d radial_before = before - (s.center + tb * u);
-          if (radial_before.norm() > 1e-6 && radial_before.dot(normal) < 0)
-            normal = radial_before.normalized();
-        }
-      }
-      // how far the contact point must move along the normal to clear the capsule
-      double push;
-      if (pierced) {
-        // along the face normal the whole plane must clear the capsule: up to
-        // r + 22 mm when the wall runs along the axis (a narrow, curved lumen
-        // where the capsule's axis grazes the wall); moving the small triangle
-        // straight away from the axis needs only r + its radial extent, so
-        // take the shorter of the two
-        auto plane_push = [&](const Vector3d& n) {
-          return r + std::max({0.0, (p0 - contact_point).dot(n), (p1 - contact_point).dot(n)});
-        };
-        push = plane_push(normal);
-        // placed across a fold (a narrow CT lumen; no history to keep a side):
-        // out past whichever cap is nearer
-        if (!use_history && plane_push(-normal) < push) {
-          normal = -normal;
-          push = plane_push(normal);
-        }
-        Vector3d radial = normal - normal.dot(u) * u;
-        if (radial.norm() > 1e-3) {
-          radial.normalize();
-          const double lowest =
-              std::min({(a - s.center).dot(radial), (b - s.center).dot(radial),
-                        (c - s.center).dot(radial)});
-          const double push_radial = r - lowest;
-          if (push_radial < push) {
-            push = push_radial;
-            normal = radial;
-          }
-        }
-      } else {
-        push = r - (contact_point - on_axis).dot(normal);
-      }
-      if (push <= 0) continue;
-      if (push > 1e-3) moved = true;
       double w_wall = 0;
-      for (int k = 0; k < 3; ++k) w_wall += bary[k] * bary[k] * im[k];
+      for (int k = 0; k < 3; ++k) w_wall += ct.bary[k] * ct.bary[k] * im[k];
       if (w_wall <= 0) continue;
       // positions: the wall point moves by `push` (the capsule is driven);
       // a light corner with a small weight next to heavy or pinned ones
@@ -248,35 +307,15 @@ void World::Impl::ResolveContacts(bool transfer) {
       // no corner moves more than kMaxCornerShare x push (later passes and
       // the neighbouring triangles finish the job)
       for (int k = 0; k < 3; ++k)
-        n[k]->m_x += ToBt((std::min(bary[k] * im[k] / w_wall, kMaxCornerShare) * push) * normal);
-      // velocities: an inelastic normal impulse between wall point and capsule
-      Vector3d v_point = Vector3d::Zero();
-      for (int k = 0; k < 3; ++k) v_point += bary[k] * ToEigen(n[k]->m_v);
-      const Vector3d arm = contact_point - s.center;
-      const double vn = (v_point - v_c - w_c.cross(arm)).dot(normal);
-      if (vn >= 0) continue;
-      const Vector3d arm_n = arm.cross(normal);
-      const double j = -vn / (w_wall + im_c + arm_n.dot(inv_inertia * arm_n));
-      // Coulomb friction on the tangential slip, at most friction x j
-      const Vector3d v_rel = v_point - v_c - w_c.cross(arm);
-      Vector3d slip = v_rel - v_rel.dot(normal) * normal;
-      Vector3d impulse = j * normal;
-      const double slip_speed = slip.norm();
-      if (slip_speed > 1e-9 && cfg.wall.friction > 0) {
-        const Vector3d tangent = slip / slip_speed;
-        const Vector3d arm_t = arm.cross(tangent);
-        const double jt_stop = slip_speed / (w_wall + im_c + arm_t.dot(inv_inertia * arm_t));
-        impulse -= std::min(jt_stop, cfg.wall.friction * j) * tangent;
-      }
-      for (int k = 0; k < 3; ++k) n[k]->m_v += ToBt((bary[k] * im[k]) * impulse);
-      v_c -= im_c * impulse;
-      w_c -= inv_inertia * arm.cross(impulse);
+        n[k]->m_x += ToBt((std::min(ct.bary[k] * im[k] / w_wall, kMaxCornerShare) * ct.push) * ct.normal);
+      // velocities
+      ExchangeImpulse(n, im, w_wall, ct, s.center, cfg.wall.friction, &cm);
     }
     if (!moved) break;
   }
   if (transfer) {
-    capsule->setLinearVelocity(ToBt(v_c));
-    capsule->setAngularVelocity(ToBt(w_c));
+    capsule->setLinearVelocity(ToBt(cm.v));
+    capsule->setAngularVelocity(ToBt(cm.w));
   }
 }
 

@@ -61,6 +61,9 @@ struct World::Impl {
   // pushes dynamic nodes out of the capsule and hands their momentum change to
   // it; `transfer` false only moves nodes (placement)
   void ResolveContacts(bool transfer);
+  // the patch triangles near the capsule (axis through `center` along `u`)
+  // into contact_candidates
+  void GatherContactCandidates(const Eigen::Vector3d& center, const Eigen::Vector3d& u);
   // is p inside the deformed wall: ray parity, the patch's triangles where
   // they are now, every other triangle through the colon's surface index
   bool InsideWall(const Eigen::Vector3d& p) const;
