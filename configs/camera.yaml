@@ -1,4 +1,4 @@
-# Endoscope camera (src/render, CameraConfigFromYaml). Lengths in mm, colours linear RGB in [0, 1].
+# Endoscope camera (src/render, render::FromConfig). Lengths in mm, colours linear RGB in [0, 1].
 fov_deg: 90.5            # deg, full field of view across the image width; the authors' Unity scene
 near_mm: 1.0             # mm, near clip plane; the lens touches the wall at ~0 mm, 1 mm keeps depth precision
 far_mm: 500.0            # mm, far clip plane; beyond cull_ahead_mm nothing is drawn anyway

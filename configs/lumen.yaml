@@ -1,4 +1,4 @@
-# Lumen detector (src/vision, LumenConfigFromYaml): the paper's darkest-region segmentation
+# Lumen detector (src/vision, vision::FromConfig): the paper's darkest-region segmentation
 # (after Wang et al. 2014), with an adaptive threshold instead of the authors' fixed 0.1 grey.
 # Grey levels are 0-255 after RGB -> grey (OpenCV weights 0.299, 0.587, 0.114).
 crop_diameter: 1.0      # fraction of the image width; the paper's circular crop, removes the vignette

@@ -41,7 +41,7 @@ void AddBenchCommand(CLI::App& app) {
   w->callback([a] {
     const Config root = LoadOrDefault(a->config);
     const auto model = geometry::LoadNamedColon(a->colon, "", geometry::FromConfig(root.Section("colon")));
-    const auto env_config = env::EnvConfigFromYaml(root);
+    const auto env_config = env::FromConfig(root);
     ReadWholeConfig(root);
     root.CheckAllUsed();
     physics::World world(model, env_config.physics);
@@ -109,7 +109,7 @@ void AddBenchCommand(CLI::App& app) {
     const Config root = LoadOrDefault(a->config);
     const auto model = std::make_shared<const geometry::ColonModel>(
         geometry::LoadNamedColon(a->colon, "", geometry::FromConfig(root.Section("colon"))));
-    const auto env_config = env::EnvConfigFromYaml(root);
+    const auto env_config = env::FromConfig(root);
     ReadWholeConfig(root);
     root.CheckAllUsed();
     const int envs = a->envs > 0 ? a->envs : 2 * a->threads;

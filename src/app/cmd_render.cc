@@ -42,8 +42,8 @@ void AddRenderCommand(CLI::App& app) {
   r->callback([a] {
     const Config root = a->config.empty() ? Config() : Config::LoadFile(a->config);
     const auto model = geometry::LoadNamedColon(a->colon, a->centerline, geometry::FromConfig(root.Section("colon")));
-    const auto camera = render::CameraConfigFromYaml(root.Section("camera"));
-    const auto lumen_config = vision::LumenConfigFromYaml(root.Section("lumen"));
+    const auto camera = render::FromConfig(root.Section("camera"));
+    const auto lumen_config = vision::FromConfig(root.Section("lumen"));
     ReadWholeConfig(root);
     root.CheckAllUsed();
     render::Renderer renderer(model.mesh, model.vertex_arc_mm, a->size, a->size, camera);

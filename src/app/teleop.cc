@@ -179,10 +179,10 @@ void RunTeleop(const TeleopOptions& opt, const Config& root, const std::atomic<b
     throw Error("--view " + std::to_string(opt.view_size) + ": use 128 or 1024");
   if (opt.max_steps < 0) throw Error("--max-steps: must be >= 0");
   const auto model = std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon(opt.colon, "", geometry::FromConfig(root.Section("colon"))));
-  env::EnvConfig env_config = env::EnvConfigFromYaml(root);
+  env::EnvConfig env_config = env::FromConfig(root);
   if (opt.max_steps > 0) env_config.horizon_steps = std::min(env_config.horizon_steps, opt.max_steps);
   auto controller = MakeController(opt.controller, root);
-  const auto sup_config = control::SupervisionConfigFromYaml(root.Section("supervision"));
+  const auto sup_config = control::SupervisionFromConfig(root.Section("supervision"));
   root.CheckAllUsed();
   std::error_code ec;
   fs::create_directories(opt.out_dir, ec);

@@ -3,12 +3,28 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <sstream>
 
 #include "colonsim/common/error.h"
 
 namespace colonsim {
+
+namespace {
+
+// the whole scalar as a decimal integer that fits in T; yaml-cpp's own
+// conversion would read 010 as octal and wrap a negative value round into an
+// unsigned one
+template <class T>
+bool ParseDecimal(const YAML::Node& node, T* v) {
+  if (!node.IsScalar()) return false;
+  const std::string& text = node.Scalar();
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), *v);
+  return ec == std::errc() && end == text.data() + text.size();
+}
+
+}  // namespace
 
 struct Config::Impl {
   YAML::Node node;
@@ -86,6 +102,34 @@ int Config::GetInt(const std::string& key, int fallback, int lo, int hi) const {
     Error(key, s.str());
   }
   return static_cast<int>(v);
+}
+
+int64_t Config::GetInt64(const std::string& key, int64_t fallback, int64_t lo, int64_t hi) const {
+  used_->insert(key);
+  if (!Has(key)) return fallback;
+  int64_t v = fallback;
+  if (!ParseDecimal(impl_->node[key], &v))
+    Error(key, "must be an integer (digits only, e.g. 1500000, not 1.5e6)");
+  if (v < lo || v > hi) {
+    std::ostringstream s;
+    s << "= " << v << " is out of range [" << lo << ", " << hi << "]";
+    Error(key, s.str());
+  }
+  return v;
+}
+
+uint64_t Config::GetUint64(const std::string& key, uint64_t fallback, uint64_t lo, uint64_t hi) const {
+  used_->insert(key);
+  if (!Has(key)) return fallback;
+  uint64_t v = fallback;
+  if (!ParseDecimal(impl_->node[key], &v))
+    Error(key, "must be a non-negative integer (digits only, e.g. 1000, not 1e3)");
+  if (v < lo || v > hi) {
+    std::ostringstream s;
+    s << "= " << v << " is out of range [" << lo << ", " << hi << "]";
+    Error(key, s.str());
+  }
+  return v;
 }
 
 bool Config::GetBool(const std::string& key, bool fallback) const {

@@ -5,7 +5,7 @@
 
 namespace colonsim::control {
 
-RuleBasedConfig RuleBasedConfigFromYaml(const Config& cfg) {
+RuleBasedConfig RuleBasedFromConfig(const Config& cfg) {
   RuleBasedConfig c;
   c.beta_per_px = cfg.GetDouble("beta_per_px", c.beta_per_px, 0, 10);
   c.continuous = cfg.GetBool("continuous", c.continuous);
@@ -29,11 +29,17 @@ env::Action RuleBasedController::Act(const Image& frame, const vision::Lumen& lu
   return a;
 }
 
-OracleConfig OracleConfigFromYaml(const Config& cfg) {
+OracleConfig OracleFromConfig(const Config& cfg) {
   OracleConfig c;
   c.lookahead_mm = cfg.GetDouble("lookahead_mm", c.lookahead_mm, 1, 500);
   c.deadband_deg = cfg.GetDouble("deadband_deg", c.deadband_deg, 0, 45);
   c.insert_cone_deg = cfg.GetDouble("insert_cone_deg", c.insert_cone_deg, 1, 90);
+  return c;
+}
+
+PolicyConfig PolicyFromConfig(const Config& cfg) {
+  PolicyConfig c;
+  c.deterministic = cfg.GetBool("deterministic", c.deterministic);
   return c;
 }
 

@@ -7,7 +7,7 @@
 
 namespace colonsim::control {
 
-SupervisionConfig SupervisionConfigFromYaml(const Config& cfg) {
+SupervisionConfig SupervisionFromConfig(const Config& cfg) {
   SupervisionConfig c;
   c.search_steps = cfg.GetInt("search_steps", c.search_steps, 0, 100000);
   c.search_steps_rule_based = cfg.GetInt("search_steps_rule_based", c.search_steps_rule_based, 0, 100000);

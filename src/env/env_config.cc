@@ -2,7 +2,7 @@
 
 namespace colonsim::env {
 
-EnvConfig EnvConfigFromYaml(const Config& root) {
+EnvConfig FromConfig(const Config& root) {
   EnvConfig c;
   const Config e = root.Section("env");
   c.image_size = e.GetInt("image_size", c.image_size, 32, 1024);
@@ -32,8 +32,8 @@ EnvConfig EnvConfigFromYaml(const Config& root) {
       r.GetDouble("progress_reward_per_mm", c.reward.progress_reward_per_mm, 0, 100);
 
   c.physics = physics::FromConfig(root.Section("physics"));
-  c.camera = render::CameraConfigFromYaml(root.Section("camera"));
-  c.lumen = vision::LumenConfigFromYaml(root.Section("lumen"));
+  c.camera = render::FromConfig(root.Section("camera"));
+  c.lumen = vision::FromConfig(root.Section("lumen"));
   return c;
 }
 

@@ -34,6 +34,7 @@ const std::vector<MetricField>& Fields() {
       {"steps", [](const EpisodeMetrics& m) { return m.steps; }},
       {"sim_time_s", [](const EpisodeMetrics& m) { return m.sim_time_s; }},
       {"path_mm", [](const EpisodeMetrics& m) { return m.path_mm; }},
+      {"camera_path_mm", [](const EpisodeMetrics& m) { return m.camera_path_mm; }},
       {"max_wall_mm", [](const EpisodeMetrics& m) { return m.max_wall_mm; }},
       {"interventions_override", [](const EpisodeMetrics& m) { return m.interventions_override; }},
       {"interventions_demanded", [](const EpisodeMetrics& m) { return m.interventions_demanded; }},
@@ -65,10 +66,9 @@ std::vector<Eigen::Vector3d> Smooth(const std::vector<Eigen::Vector3d>& x, int w
 
 }  // namespace
 
-double PathLength(const std::vector<StepRecord>& steps) {
+double PathLength(const std::vector<Eigen::Vector3d>& positions) {
   double length = 0;
-  for (size_t k = 1; k < steps.size(); ++k)
-    length += (steps[k].tip_mm - steps[k - 1].tip_mm).norm();
+  for (size_t k = 1; k < positions.size(); ++k) length += (positions[k] - positions[k - 1]).norm();
   return length;
 }
 
@@ -120,15 +120,13 @@ EpisodeMetrics ComputeMetrics(const Episode& episode, const MetricsOptions& opti
     return m;
   }
 
-  m.path_mm = PathLength(s);
-  m.normalized_distance = episode.centerline_mm > 0 ? m.path_mm / episode.centerline_mm : kNaN;
-
   double ld_sum = 0;
   int detected = 0;
   int perforations = 0, escapes = 0, outside = 0;
   bool checked = false;
-  std::vector<Eigen::Vector3d> positions;
-  positions.reserve(s.size());
+  std::vector<Eigen::Vector3d> centers_mm, cameras_mm;
+  centers_mm.reserve(s.size());
+  cameras_mm.reserve(s.size());
   int previous_supervision = 0, manual_steps = 0;
   for (const StepRecord& r : s) {
     // an intervention is a switch from the controller to the user
@@ -148,8 +146,13 @@ EpisodeMetrics ComputeMetrics(const Episode& episode, const MetricsOptions& opti
     m.progress = std::max(m.progress, r.progress);
     m.max_wall_mm = std::max(m.max_wall_mm, r.max_wall_displacement_mm);
     m.episode_return += r.reward;
-    positions.push_back(r.tip_mm / kMmPerCm);
+    centers_mm.push_back(r.center_mm);
+    cameras_mm.push_back(r.tip_mm);
   }
+  // the body's centre, not the swinging camera point (metrics.h)
+  m.path_mm = PathLength(centers_mm);
+  m.camera_path_mm = PathLength(cameras_mm);
+  m.normalized_distance = episode.centerline_mm > 0 ? m.path_mm / episode.centerline_mm : kNaN;
   m.perforations = perforations;
   m.escapes = escapes;
   m.outside_steps = checked ? outside : kNaN;
@@ -158,7 +161,8 @@ EpisodeMetrics ComputeMetrics(const Episode& episode, const MetricsOptions& opti
   m.manual_time_s = manual_steps * episode.dt_s;
   m.manual_time_fraction = static_cast<double>(manual_steps) / s.size();
   m.mean_reward = m.episode_return / s.size();
-  m.jerk_index_cm_s3 = RmsJerk(positions, episode.dt_s, options.jerk_smoothing_window);
+  // jerk is linear in the positions: mm/s^3 to cm/s^3 after the fact
+  m.jerk_index_cm_s3 = RmsJerk(centers_mm, episode.dt_s, options.jerk_smoothing_window) / kMmPerCm;
   return m;
 }
 

@@ -22,7 +22,7 @@ const std::vector<std::string>& TrajectoryColumns() {
       "time_s", "x_mm",   "y_mm",        "z_mm",         "qw",       "qx",
       "qy",     "qz",     "ld",          "detected",     "a_pitch",  "a_yaw",
       "a_roll", "reward", "max_wall_mm", "perforations", "progress", "insertion_mm_s",
-      "supervision", "escapes", "outside"};
+      "supervision", "escapes", "outside", "cx_mm", "cy_mm", "cz_mm"};
   return kColumns;
 }
 
@@ -118,7 +118,9 @@ std::string TrajectoryCsvText(const std::vector<StepRecord>& steps) {
     out.append(",").append(FormatDouble(r.insertion_mm_s));
     out.append(",").append(std::to_string(r.supervision));
     out.append(",").append(std::to_string(r.escapes));
-    out.append(",").append(std::to_string(r.outside)).append("\n");
+    out.append(",").append(std::to_string(r.outside));
+    for (int i = 0; i < 3; ++i) out.append(",").append(FormatDouble(r.center_mm[i]));
+    out += '\n';
   }
   return out;
 }
@@ -134,6 +136,11 @@ std::vector<StepRecord> ReadTrajectoryCsv(const std::string& path) {
   std::vector<int> col(TrajectoryColumns().size(), -1);
   for (size_t c = 0; c < col.size(); ++c)
     col[c] = c < kRequiredColumns ? f.Column(TrajectoryColumns()[c]) : f.FindColumn(TrajectoryColumns()[c]);
+  // the centre comes as a whole: with cx_mm the file must have cy_mm and cz_mm too
+  constexpr int kCenterColumn = 21;
+  const bool has_center = col[kCenterColumn] >= 0;
+  if (has_center)
+    for (int c = kCenterColumn + 1; c < kCenterColumn + 3; ++c) col[c] = f.Column(TrajectoryColumns()[c]);
   std::vector<StepRecord> steps(f.num_rows());
   for (size_t i = 0; i < f.num_rows(); ++i) {
     auto num = [&](int c) { return col[c] < 0 ? 0.0 : f.Double(i, col[c]); };
@@ -153,6 +160,8 @@ std::vector<StepRecord> ReadTrajectoryCsv(const std::string& path) {
     r.supervision = integer(18, 0);
     r.escapes = integer(19, 0);
     r.outside = integer(20, -1);
+    // a file without the centre gives the camera point in its place
+    r.center_mm = has_center ? Eigen::Vector3d(num(21), num(22), num(23)) : r.tip_mm;
   }
   return steps;
 }

@@ -55,19 +55,20 @@ NetShape ComputeShape(const NetConfig& c, const std::string& origin) {
   return s;
 }
 
-NetConfig NetConfigFromConfig(const Config& section) {
+NetConfig FromConfig(const Config& section) {
   NetConfig c;
   // pixels per side of the square observation (paper: 1024 rendered, downscaled to 128)
-  c.input_size = section.GetInt("input_size", 128, 36, 1024);
+  c.input_size = section.GetInt("input_size", c.input_size, 36, 1024);
   // conv/dense non-linearity (paper: rectified units; ML-Agents offers elu/swish too)
   c.activation = ParseActivation(
-      section.GetChoice("activation", "relu", {"relu", "elu", "swish"}), section.where());
+      section.GetChoice("activation", ActivationName(c.activation), {"relu", "elu", "swish"}),
+      section.where());
   // previous actions (one-hot) join the LSTM input (ML-Agents memory networks do; ours: off)
-  c.use_prev_action = section.GetBool("use_prev_action", false);
+  c.use_prev_action = section.GetBool("use_prev_action", c.use_prev_action);
   // dense units after the convs (paper: 128)
-  c.hidden = section.GetInt("hidden", 128, 1, 4096);
+  c.hidden = section.GetInt("hidden", c.hidden, 1, 4096);
   // LSTM units (paper: 128)
-  c.lstm = section.GetInt("lstm", 128, 1, 4096);
+  c.lstm = section.GetInt("lstm", c.lstm, 1, 4096);
   c.Validate(section.where());
   return c;
 }

@@ -4,7 +4,7 @@
 
 namespace colonsim::render {
 
-CameraConfig CameraConfigFromYaml(const Config& cfg) {
+CameraConfig FromConfig(const Config& cfg) {
   CameraConfig c;
   c.fov_deg = cfg.GetDouble("fov_deg", c.fov_deg, 20.0, 170.0);
   c.near_mm = cfg.GetDouble("near_mm", c.near_mm, 0.05, 50.0);

@@ -8,6 +8,10 @@
 namespace colonsim::rl {
 namespace {
 
+// bounds of the 64-bit keys: step counts and seeds
+constexpr int64_t kMaxSteps = 1000000000000;  // 1e12 env steps
+constexpr uint64_t kMaxSeed = 1000000000000000;  // 1e15
+
 Schedule ReadSchedule(const Config& c, const std::string& key, Schedule fallback) {
   const std::string v = c.GetChoice(key, fallback == Schedule::kLinear ? "linear" : "constant",
                                     {"linear", "constant"});
@@ -16,7 +20,7 @@ Schedule ReadSchedule(const Config& c, const std::string& key, Schedule fallback
 
 }  // namespace
 
-TrainConfig TrainConfigFromYaml(const Config& root) {
+TrainConfig FromConfig(const Config& root) {
   TrainConfig t;
   PpoConfig& p = t.ppo;
   const Config c = root.Section("ppo");
@@ -37,12 +41,11 @@ TrainConfig TrainConfigFromYaml(const Config& root) {
   p.entropy_schedule = ReadSchedule(c, "entropy_schedule", p.entropy_schedule);
   p.clip_schedule = ReadSchedule(c, "clip_schedule", p.clip_schedule);
   p.normalize_advantages = c.GetBool("normalize_advantages", p.normalize_advantages);
-  p.checkpoint_every_steps = static_cast<int64_t>(
-      c.GetDouble("checkpoint_every_steps", static_cast<double>(p.checkpoint_every_steps), 1, 1e12));
-  p.keep_checkpoint_every_steps = static_cast<int64_t>(c.GetDouble(
-      "keep_checkpoint_every_steps", static_cast<double>(p.keep_checkpoint_every_steps), 0, 1e12));
+  p.checkpoint_every_steps = c.GetInt64("checkpoint_every_steps", p.checkpoint_every_steps, 1, kMaxSteps);
+  p.keep_checkpoint_every_steps =
+      c.GetInt64("keep_checkpoint_every_steps", p.keep_checkpoint_every_steps, 0, kMaxSteps);
   p.learner_threads = c.GetInt("learner_threads", p.learner_threads, 1, 64);
-  p.seed = static_cast<uint64_t>(c.GetDouble("seed", static_cast<double>(p.seed), 0, 1e15));
+  p.seed = c.GetUint64("seed", p.seed, 0, kMaxSeed);
   const std::string where = c.where();
   if (p.time_horizon % p.sequence_length != 0)
     throw Error("config " + where + ": time_horizon must be a multiple of sequence_length (whole sequences)");
@@ -50,8 +53,8 @@ TrainConfig TrainConfigFromYaml(const Config& root) {
     throw Error("config " + where + ": minibatch_size must be a multiple of sequence_length and divide "
                 "num_envs * time_horizon (minibatches are cut into whole sequences)");
 
-  t.net = nn::NetConfigFromConfig(root.Section("net"));
-  t.env = env::EnvConfigFromYaml(root);
+  t.net = nn::FromConfig(root.Section("net"));
+  t.env = env::FromConfig(root);
   if (t.net.input_size != t.env.image_size)
     throw Error("config " + root.where() + ": net.input_size " + std::to_string(t.net.input_size) +
                 " differs from env.image_size " + std::to_string(t.env.image_size) + " (make them equal)");
@@ -59,14 +62,14 @@ TrainConfig TrainConfigFromYaml(const Config& root) {
   for (const Config& s : root.List("stages")) {
     Stage st;
     st.name = s.GetString("name", "stage" + std::to_string(t.stages.size()));
-    st.steps = static_cast<int64_t>(s.GetDouble("steps", static_cast<double>(st.steps), 1, 1e12));
+    st.steps = s.GetInt64("steps", st.steps, 1, kMaxSteps);
     const std::string colons = s.GetString("colons", "");
     std::stringstream in(colons);
     for (std::string item; std::getline(in, item, ',');)
       if (!item.empty()) st.colons.push_back(item);
-    st.generated = s.GetInt("generated", 0, 0, 100000);
-    st.generated_seed0 = static_cast<uint64_t>(s.GetDouble("generated_seed0", 1000, 0, 1e15));
-    st.complexity_lo = s.GetDouble("complexity_lo", 0.0, 0, 1.5);
+    st.generated = s.GetInt("generated", st.generated, 0, 100000);
+    st.generated_seed0 = s.GetUint64("generated_seed0", st.generated_seed0, 0, kMaxSeed);
+    st.complexity_lo = s.GetDouble("complexity_lo", st.complexity_lo, 0, 1.5);
     st.complexity_hi = s.GetDouble("complexity_hi", st.complexity_lo, st.complexity_lo, 1.5);
     if (st.colons.empty() == (st.generated == 0))
       throw Error("config " + s.where() + ": give either colons (e.g. C0) or generated (a count), not both or neither");
@@ -78,7 +81,7 @@ TrainConfig TrainConfigFromYaml(const Config& root) {
 }
 
 TrainConfig LoadTrainConfig(const std::string& path) {
-  TrainConfig t = TrainConfigFromYaml(Config::LoadFile(path));
+  TrainConfig t = FromConfig(Config::LoadFile(path));
   t.yaml = ReadFile(path, "config");
   return t;
 }

@@ -12,3 +12,5 @@ endif()
 colonsim_add_test(seeds_test SOURCES seeds_test.cc DEPS colonsim_app)
 add_dependencies(seeds_test colonsim)
 target_compile_definitions(seeds_test PRIVATE COLONSIM_BIN="$<TARGET_FILE:colonsim>")
+# every shipped YAML in configs/ against the structs' defaults
+colonsim_add_test(shipped_configs_test SOURCES shipped_configs_test.cc DEPS colonsim_rl)

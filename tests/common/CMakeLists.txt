@@ -1,2 +1,2 @@
-colonsim_add_test(common_test SOURCES csv_test.cc fs_test.cc progress_test.cc sampling_test.cc
+colonsim_add_test(common_test SOURCES config_test.cc csv_test.cc fs_test.cc progress_test.cc sampling_test.cc
                   DEPS colonsim_common)

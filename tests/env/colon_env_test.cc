@@ -181,7 +181,7 @@ TEST(ColonEnvTest, ReplayThroughC1FlexureKeepsTheWallOnTheCapsule) {
   }
   ASSERT_GT(actions.size(), 2000u);
   const auto model = std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon("C1"));
-  ColonEnv env(model, EnvConfigFromYaml(Config::LoadFile(std::string(COLONSIM_ROOT) + "/configs/env.yaml")));
+  ColonEnv env(model, FromConfig(Config::LoadFile(std::string(COLONSIM_ROOT) + "/configs/env.yaml")));
   env.Reset(1444542420791709261ull);
   double worst_far_mm = 0;
   for (const Action& a : actions) {

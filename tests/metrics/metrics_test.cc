@@ -14,7 +14,8 @@ namespace {
 constexpr double kDt = 1.0 / 30.0;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// an episode of `n` steps whose tip follows x(t) (mm), stamped at the end of each step
+// an episode of `n` steps whose capsule (centre and camera alike) follows
+// x(t) (mm), stamped at the end of each step
 Episode MakeEpisode(int n, const std::function<Eigen::Vector3d(double)>& x,
                     EpisodeEnd end = EpisodeEnd::kCaecum, double centerline_mm = 1000) {
   Episode e;
@@ -26,6 +27,7 @@ Episode MakeEpisode(int n, const std::function<Eigen::Vector3d(double)>& x,
     StepRecord r;
     r.time_s = (k + 1) * kDt;
     r.tip_mm = x(r.time_s);
+    r.center_mm = r.tip_mm;
     r.detected = true;
     r.ld = 0.25;
     r.insertion_mm_s = 10;
@@ -53,6 +55,25 @@ TEST(MetricsTest, StraightLineAtConstantSpeed) {
   EXPECT_NEAR(m.episode_return, 150.0, 1e-9);
   EXPECT_NEAR(m.mean_reward, 0.5, 1e-12);
   EXPECT_EQ(m.steps, 300);
+}
+
+TEST(MetricsTest, DistanceAndJerkFollowTheCentreNotTheSwingingCamera) {
+  // the centre goes straight at 10 mm/s; the camera, 18 mm ahead, swings
+  // 0.4 mm sideways every step as steering turns the capsule back and forth
+  constexpr int kSteps = 300;
+  Episode e = MakeEpisode(
+      kSteps, [](double t) { return Eigen::Vector3d(0, 0, 10 * t); }, EpisodeEnd::kCaecum, 100);
+  for (int k = 0; k < kSteps; ++k)
+    e.steps[k].tip_mm = e.steps[k].center_mm + Eigen::Vector3d(k % 2 ? 0.4 : -0.4, 0, 18);
+  const EpisodeMetrics m = ComputeMetrics(e);
+  const double straight_mm = (kSteps - 1) * 10 * kDt;
+  EXPECT_NEAR(m.path_mm, straight_mm, 1e-9);
+  EXPECT_NEAR(m.normalized_distance, straight_mm / 100, 1e-12);
+  EXPECT_NEAR(m.jerk_index_cm_s3, 0.0, 1e-6);
+  // each camera step: 1/3 mm ahead and 0.8 mm across
+  EXPECT_NEAR(m.camera_path_mm, (kSteps - 1) * std::hypot(10 * kDt, 0.8), 1e-9);
+  EXPECT_GT(m.camera_path_mm, 2 * m.path_mm);
+  EXPECT_EQ(MetricValue(m, "camera_path_mm"), m.camera_path_mm);
 }
 
 TEST(MetricsTest, JerkOfCubicIsSixA) {

@@ -51,6 +51,7 @@ std::vector<StepRecord> SampleSteps() {
     StepRecord r;
     r.time_s = (k + 1) / 30.0;
     r.tip_mm = Eigen::Vector3d(0.1 * k, -123.456789 + k / 7.0, 1e-5 * k * k);
+    r.center_mm = r.tip_mm - Eigen::Vector3d(0.3, 17.5 + 0.01 * k, -2.0);
     r.tip_orientation =
         Eigen::Quaterniond(Eigen::AngleAxisd(0.01 * k, Eigen::Vector3d(0, 1, 1).normalized()));
     r.detected = k % 3 != 0;
@@ -91,13 +92,15 @@ TEST_F(ReportTest, TrajectoryCsvRoundTrip) {
   const std::string text = Slurp(path);
   EXPECT_EQ(text.substr(0, text.find('\n')),
             "time_s,x_mm,y_mm,z_mm,qw,qx,qy,qz,ld,detected,a_pitch,a_yaw,a_roll,reward,"
-            "max_wall_mm,perforations,progress,insertion_mm_s,supervision,escapes,outside");
+            "max_wall_mm,perforations,progress,insertion_mm_s,supervision,escapes,outside,"
+            "cx_mm,cy_mm,cz_mm");
   const std::vector<StepRecord> back = ReadTrajectoryCsv(path);
   ASSERT_EQ(back.size(), steps.size());
   for (size_t k = 0; k < steps.size(); ++k) {
     const StepRecord &a = steps[k], &b = back[k];
     EXPECT_NEAR(b.time_s, a.time_s, 1e-9);
     EXPECT_NEAR((b.tip_mm - a.tip_mm).norm(), 0, 1e-7);
+    EXPECT_NEAR((b.center_mm - a.center_mm).norm(), 0, 1e-7);
     EXPECT_NEAR(b.tip_orientation.angularDistance(a.tip_orientation), 0, 1e-7);
     EXPECT_EQ(b.detected, a.detected);
     EXPECT_NEAR(b.ld, a.ld, 1e-12);
@@ -111,6 +114,31 @@ TEST_F(ReportTest, TrajectoryCsvRoundTrip) {
   }
   // reading back and writing again gives the same text
   EXPECT_EQ(TrajectoryCsvText(back), text);
+}
+
+TEST_F(ReportTest, TrajectoryWithoutCentreReadsTheCameraAsCentre) {
+  // a file written before the centre columns existed: everything up to outside
+  const std::string text = TrajectoryCsvText(SampleSteps());
+  std::string old_text, half_text;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    for (int c = 0; c < 3; ++c) line.erase(line.rfind(','));
+    old_text += line + '\n';
+    half_text += line + (half_text.empty() ? ",cx_mm\n" : ",1\n");
+  }
+  ASSERT_TRUE(old_text.substr(0, old_text.find('\n')).ends_with(",outside"));
+  WriteFileAtomic(Path("old.csv"), old_text);
+  const std::vector<StepRecord> back = ReadTrajectoryCsv(Path("old.csv"));
+  ASSERT_EQ(back.size(), SampleSteps().size());
+  for (const StepRecord& r : back) EXPECT_EQ(r.center_mm, r.tip_mm);
+  // the centre is all three columns or none
+  WriteFileAtomic(Path("half.csv"), half_text);
+  try {
+    ReadTrajectoryCsv(Path("half.csv"));
+    FAIL() << "no throw";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cy_mm"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(ReportTest, TrajectoryReaderNamesTheProblem) {
@@ -140,7 +168,7 @@ TEST_F(ReportTest, TrajectoryReaderNamesTheProblem) {
     ReadTrajectoryCsv(Path("long.csv"));
     FAIL() << "no throw";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("has 22 fields, the header 21"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("has 25 fields, the header 24"), std::string::npos) << e.what();
   }
 }
 

@@ -308,12 +308,12 @@ TEST(NnNetTest, PaperSizes) {
 
 TEST(NnNetTest, ConfigIsStrict) {
   auto cfg = Config::LoadString("input_size: 84\nactivation: swish\nuse_prev_action: true\n", "t");
-  NetConfig c = NetConfigFromConfig(cfg);
+  NetConfig c = FromConfig(cfg);
   EXPECT_EQ(c.input_size, 84);
   EXPECT_EQ(c.activation, Activation::kSwish);
   EXPECT_TRUE(c.use_prev_action);
-  EXPECT_THROW(NetConfigFromConfig(Config::LoadString("activation: tanh\n", "t")), Error);
-  EXPECT_THROW(NetConfigFromConfig(Config::LoadString("input_size: 20\n", "t")), Error);
+  EXPECT_THROW(FromConfig(Config::LoadString("activation: tanh\n", "t")), Error);
+  EXPECT_THROW(FromConfig(Config::LoadString("input_size: 20\n", "t")), Error);
   // the learner and the policy runner take the task's three branches of three actions only
   NetConfig two_branches;
   two_branches.branches = {3, 3};

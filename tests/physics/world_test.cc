@@ -374,10 +374,11 @@ TEST(WorldConfigTest, ShippedWorldYamlIsTheDefaults) {
   const WorldConfig w = FromConfig(c);
   c.CheckAllUsed();
   const WorldConfig d;
-  EXPECT_EQ(w.substeps, d.substeps);
-  EXPECT_DOUBLE_EQ(w.drive.max_force_n, d.drive.max_force_n);
-  EXPECT_DOUBLE_EQ(w.drive.max_torque_n_mm, d.drive.max_torque_n_mm);
-  EXPECT_DOUBLE_EQ(w.drive.lateral_hold, d.drive.lateral_hold);
+  EXPECT_TRUE(w.capsule == d.capsule);
+  EXPECT_TRUE(w.drive == d.drive);
+  EXPECT_TRUE(w.wall == d.wall);
+  EXPECT_TRUE(w.guard == d.guard);
+  EXPECT_TRUE(w == d);
   EXPECT_DOUBLE_EQ(w.wall.support_pa_per_mm, d.wall.support_pa_per_mm);
   EXPECT_DOUBLE_EQ(w.wall.friction, d.wall.friction);
   EXPECT_DOUBLE_EQ(w.wall.open_radius_mm, d.wall.open_radius_mm);

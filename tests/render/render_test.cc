@@ -322,11 +322,11 @@ TEST(View, ProjectionPutsTheAxisAtTheCentreAndFollowsTheFieldOfView) {
 
 TEST(CameraConfig, ShippedFileReadsCompletelyAndBadValuesThrow) {
   Config cfg = Config::LoadFile(std::string(COLONSIM_ROOT) + "/configs/camera.yaml");
-  CameraConfig c = CameraConfigFromYaml(cfg);
+  CameraConfig c = FromConfig(cfg);
   EXPECT_NO_THROW(cfg.CheckAllUsed());
   EXPECT_DOUBLE_EQ(c.fov_deg, 90.5);
-  EXPECT_THROW(CameraConfigFromYaml(Config::LoadString("fov_deg: 200", "t")), Error);
-  EXPECT_THROW(CameraConfigFromYaml(Config::LoadString("near_mm: 5\nfar_mm: 4", "t")), Error);
+  EXPECT_THROW(FromConfig(Config::LoadString("fov_deg: 200", "t")), Error);
+  EXPECT_THROW(FromConfig(Config::LoadString("near_mm: 5\nfar_mm: 4", "t")), Error);
 }
 
 }  // namespace

@@ -100,10 +100,10 @@ TEST(LumenDetector, BrightOrLowContrastOrTinyMeansNoLumen) {
 
 TEST(LumenDetector, ShippedConfigReadsCompletely) {
   Config cfg = Config::LoadFile(std::string(COLONSIM_ROOT) + "/configs/lumen.yaml");
-  LumenConfig c = LumenConfigFromYaml(cfg);
+  LumenConfig c = FromConfig(cfg);
   EXPECT_NO_THROW(cfg.CheckAllUsed());
   EXPECT_DOUBLE_EQ(c.crop_diameter, 1.0);
-  EXPECT_THROW(LumenConfigFromYaml(Config::LoadString("threshold_min: 50\nthreshold_max: 40", "t")),
+  EXPECT_THROW(FromConfig(Config::LoadString("threshold_min: 50\nthreshold_max: 40", "t")),
                Error);
 }
 

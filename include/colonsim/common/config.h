@@ -1,10 +1,17 @@
 // Strict YAML configs: every key a module reads is declared where it is read,
-// with its default and range; a key nobody read is an error (a typo must not
+// with its range; a key nobody read is an error (a typo must not
 // silently fall back to a default). Not thread-safe, even for reads (reads
 // record the key as used): read configs on one thread, hand structs to workers.
+//
+// Each module reads its section into its struct with `<module>::FromConfig(
+// section)` (env::FromConfig and rl::FromConfig take the file's root); control,
+// which has several, names them after the struct: control::RuleBasedFromConfig,
+// OracleFromConfig, PolicyFromConfig, SupervisionFromConfig. The defaults are
+// the structs' member initialisers, and the readers pass them as fallbacks.
 #ifndef COLONSIM_COMMON_CONFIG_H_
 #define COLONSIM_COMMON_CONFIG_H_
 
+#include <cstdint>
 #include <memory>
 #include <set>
 #include <string>
@@ -26,6 +33,10 @@ class Config {
   // wrong type or a value outside [lo, hi]
   double GetDouble(const std::string& key, double fallback, double lo, double hi) const;
   int GetInt(const std::string& key, int fallback, int lo, int hi) const;
+  // 64-bit integers (seeds, step counts): the YAML scalar must be written as
+  // an integer (no 1e6, no 1.5), so every value is read exactly
+  int64_t GetInt64(const std::string& key, int64_t fallback, int64_t lo, int64_t hi) const;
+  uint64_t GetUint64(const std::string& key, uint64_t fallback, uint64_t lo, uint64_t hi) const;
   bool GetBool(const std::string& key, bool fallback) const;
   std::string GetString(const std::string& key, const std::string& fallback) const;
   // a string that must be one of `choices`

@@ -36,8 +36,10 @@ class Controller {
 struct RuleBasedConfig {
   double beta_per_px = 1.0 / 16;  // eq. (1) gain: action units per px of error at 128 px (ours)
   bool continuous = false;        // rotate by beta*error, or round it onto {-1,0,+1} (ours)
+  bool operator==(const RuleBasedConfig&) const = default;
 };
-RuleBasedConfig RuleBasedConfigFromYaml(const Config& cfg);
+// reads a rule_based section (keys as in configs/env.yaml)
+RuleBasedConfig RuleBasedFromConfig(const Config& section);
 
 // the paper's baseline (Martin et al. 2020), eq. (1): dtheta = beta (P_L - P_c);
 // with no lumen in view it has no signal and holds still, as in the paper
@@ -73,7 +75,8 @@ struct OracleConfig {
   double insert_cone_deg = 90;  // inserts while the centreline ahead is this close to the view axis; 90: whenever it lies in front, so the wall guides the capsule round a bend instead of the capsule turning on the spot (ours)
   bool operator==(const OracleConfig&) const = default;
 };
-OracleConfig OracleConfigFromYaml(const Config& cfg);
+// reads an oracle section (keys as in configs/env.yaml)
+OracleConfig OracleFromConfig(const Config& section);
 
 // one discrete step per axis turning the view towards `target_mm` (the
 // oracle and the simulated user steer at the centreline ahead)
@@ -103,6 +106,13 @@ class OracleController : public Controller {
 };
 
 //------------------------------------ policy -----------------------------------
+
+struct PolicyConfig {
+  bool deterministic = false;  // act by each branch's most likely action instead of sampling it (ours; ML-Agents samples at inference by default)
+  bool operator==(const PolicyConfig&) const = default;
+};
+// reads a policy section (keys as in configs/env.yaml)
+PolicyConfig PolicyFromConfig(const Config& section);
 
 // what the learner provides: a trained policy acting on frames alone
 class Policy {

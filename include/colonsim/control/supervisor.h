@@ -25,8 +25,10 @@ struct SupervisionConfig {
   double deadband_deg = 3;         // the user leaves smaller errors alone (ours)
   double reaction_delay_s = 0.3;   // the user acts this long after a demand or an unsafe motion (ours)
   double skill = 1.0;              // share of steps the user's command is right, else random (ours)
+  bool operator==(const SupervisionConfig&) const = default;
 };
-SupervisionConfig SupervisionConfigFromYaml(const Config& cfg);
+// reads a supervision section (keys as in configs/env.yaml)
+SupervisionConfig SupervisionFromConfig(const Config& section);
 
 // ---------------------------------------------------------------- the user
 

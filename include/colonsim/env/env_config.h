@@ -18,6 +18,7 @@ struct RewardConfig {
   double back_at_start_reward = -10.0;  // penalty when back at the start, ends it (paper; authors' code: 0)
   double failure_reward = 0.0;        // added when the episode fails (ours: the paper gives none)
   double progress_reward_per_mm = 0.0;  // per mm of centreline reached for the first time (ours; paper: 0)
+  bool operator==(const RewardConfig&) const = default;
 };
 
 struct EnvConfig {
@@ -47,10 +48,12 @@ struct EnvConfig {
   vision::LumenConfig lumen;
 
   double dt_s() const { return 1.0 / control_hz; }
+  bool operator==(const EnvConfig&) const = default;
 };
 
-// reads the sections env, reward, physics, camera and lumen of a config file
-EnvConfig EnvConfigFromYaml(const Config& root);
+// reads the sections env, reward, physics, camera and lumen of a config
+// file's root (keys as in configs/env.yaml); absent keys keep the defaults above
+EnvConfig FromConfig(const Config& root);
 
 }  // namespace colonsim::env
 

@@ -10,8 +10,12 @@
 //                  step that reached the caecum. Failed episodes: NaN, so they
 //                  are left out of the mean (the paper measures TOI only to the
 //                  caecum); the summary's "n" of toi_s is the number of successes.
-//   normalized_distance  tip path length (sum of step-to-step distances) /
-//                  centreline length.
+//   normalized_distance  path_mm / centreline length. path_mm is the path
+//                  length (sum of step-to-step distances) of the capsule body's
+//                  centre (StepRecord::center_mm): the paper measures the
+//                  position of the endoscope tip body. The camera point at the
+//                  capsule's front swings sideways with every steering step, so
+//                  its path (camera_path_mm, reported beside) is longer.
 //   average_ld     mean LD over the steps with the lumen detected (NaN if none).
 //   escapes        steps in which the capsule's centre or front ended outside the
 //                  deformed wall and the world put it back (physics::WallState).
@@ -20,7 +24,8 @@
 //                  every triangle (eval --check-inside); NaN when not checked.
 //   jerk_index_cm_s3  RMS jerk: sqrt(mean_k |x'''(t_k)|^2), the square root of
 //                  Shadmehr's jerk cost (integral of squared jerk) divided by its
-//                  duration, so it stays in cm/s^3. x is the tip position smoothed
+//                  duration, so it stays in cm/s^3. x is the capsule centre (the
+//                  body position, as for normalized_distance) smoothed
 //                  by a centred moving average of jerk_smoothing_window samples
 //                  (only full windows); x''' is the central difference
 //                  (x[k+2] - 2x[k+1] + 2x[k-1] - x[k-2]) / (2 dt^3). Both steps are
@@ -52,15 +57,16 @@ struct EpisodeMetrics {
   double perforations = 0;         // final cumulative count
   double escapes = 0;              // capsule escapes through the wall the world caught and undid
   double outside_steps = 0;        // steps ending outside the wall by the independent check (NaN: unchecked)
-  double normalized_distance = 0;  // path_mm / centreline length
+  double normalized_distance = 0;  // path_mm (the capsule centre's) / centreline length
   double average_ld = 0;           // over detected steps only
   double detected_fraction = 0;    // share of steps with the lumen detected
   double jerk_index_cm_s3 = 0;
   double progress = 0;  // furthest centreline fraction reached
   double steps = 0;
-  double sim_time_s = 0;   // steps * dt
-  double path_mm = 0;      // tip path length
-  double max_wall_mm = 0;  // largest wall displacement of the episode
+  double sim_time_s = 0;      // steps * dt
+  double path_mm = 0;         // path length of the capsule's centre
+  double camera_path_mm = 0;  // path length of the camera point at the capsule's front
+  double max_wall_mm = 0;     // largest wall displacement of the episode
   // supervision (0 without it)
   double interventions_override = 0;  // times the user took over on unsafe motion
   double interventions_demanded = 0;  // times the controller asked for the user
@@ -103,8 +109,8 @@ struct Summary {
 // every metric of one episode
 EpisodeMetrics ComputeMetrics(const Episode& episode, const MetricsOptions& options = {});
 
-// sum of the distances between consecutive tip positions (mm)
-double PathLength(const std::vector<StepRecord>& steps);
+// sum of the distances between consecutive positions (units of the positions)
+double PathLength(const std::vector<Eigen::Vector3d>& positions);
 
 // TOI as defined above, NaN when `episode` did not reach the caecum
 double TimeOfInsertion(const Episode& episode, double motion_threshold_mm = 1.0);

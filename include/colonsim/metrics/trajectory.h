@@ -15,7 +15,8 @@ namespace colonsim::metrics {
 // one control step; every value is the state *after* the step was applied
 struct StepRecord {
   double time_s = 0;  // sim time at the end of the step: (k + 1) * dt
-  Eigen::Vector3d tip_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tip_mm = Eigen::Vector3d::Zero();     // the camera, at the capsule's front
+  Eigen::Vector3d center_mm = Eigen::Vector3d::Zero();  // the capsule body's centre (path and jerk)
   Eigen::Quaterniond tip_orientation = Eigen::Quaterniond::Identity();
   bool detected = false;      // lumen detected in this step's frame
   double ld = 0;              // lumen distance in [0,1] (meaningful when detected)

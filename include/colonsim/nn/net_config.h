@@ -45,7 +45,7 @@ struct NetConfig {
 };
 
 // reads a `net:` section of a run config (strict: unknown keys are errors)
-NetConfig NetConfigFromConfig(const Config& section);
+NetConfig FromConfig(const Config& section);
 
 // --------------------------- derived fixed sizes ----------------------------
 // Conv1 16 x (8x8, stride 4), conv2 32 x (4x4, stride 2), valid padding.

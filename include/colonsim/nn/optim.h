@@ -19,6 +19,7 @@ struct AdamConfig {
   float beta1 = 0.9f;   // PyTorch / ML-Agents default
   float beta2 = 0.999f; // PyTorch / ML-Agents default
   float eps = 1e-8f;    // PyTorch default
+  bool operator==(const AdamConfig&) const = default;
 };
 
 class Adam {

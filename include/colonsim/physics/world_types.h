@@ -17,6 +17,7 @@ struct CapsuleSpec {
   double length_mm = 36;    // end to end, caps included
   double diameter_mm = 14;
   double angular_drag = 4;  // 1/s, angular velocity decay rate (Unity's angularDrag)
+  bool operator==(const CapsuleSpec&) const = default;
 };
 
 // the magnetic drive (ours): the external magnet moves at the commanded
@@ -30,6 +31,7 @@ struct DriveSpec {
   double position_bandwidth_rad_s = 150; // pull in position (along the axis and sideways): m w^2
   double lateral_hold = 0.2;             // fraction of that pull sideways: less lets the wall slide the capsule round a bend
   double rotation_bandwidth_rad_s = 150; // pull in orientation: stiffness I w^2
+  bool operator==(const DriveSpec&) const = default;
 };
 
 // the colon wall: a Bullet soft body held to its rest shape (ours, after the
@@ -60,6 +62,7 @@ struct WallSpec {
   double open_radius_mm = 9.0;        // rest shape: wall opened to at least this distance from the
                                       // centreline (a CT colon is collapsed, an examined one is
                                       // insufflated; 0 keeps the mesh as it is)
+  bool operator==(const WallSpec&) const = default;
 };
 
 // perforation and the lumen guard (paper: perforation = wall displaced > 3 cm)
@@ -67,6 +70,7 @@ struct GuardSpec {
   double perforation_mm = 30;          // displacement that counts as a perforation
   double hysteresis_mm = 5;            // an event ends below perforation_mm - hysteresis_mm
   double max_node_displacement_mm = 60;  // nodes are clamped here (safety, never reached at the force bound)
+  bool operator==(const GuardSpec&) const = default;
 };
 
 struct WorldConfig {
@@ -75,6 +79,7 @@ struct WorldConfig {
   WallSpec wall;
   GuardSpec guard;
   int substeps = 4;  // per control step (1/30 s -> 1/120 s substeps)
+  bool operator==(const WorldConfig&) const = default;
 };
 
 // a command for one control step

@@ -34,11 +34,12 @@ struct CameraConfig {
   // ------------------------------- culling ----------------------------------
   double cull_ahead_mm = 300.0;    // draw wall up to this arc length ahead of the camera
   double cull_behind_mm = 40.0;    // and this far behind it
+  bool operator==(const CameraConfig&) const = default;
 };
 
 // reads a camera section (keys as in configs/camera.yaml); absent keys keep
 // their defaults, out-of-range values throw Error naming the key
-CameraConfig CameraConfigFromYaml(const Config& cfg);
+CameraConfig FromConfig(const Config& section);
 
 }  // namespace colonsim::render
 

@@ -42,6 +42,7 @@ struct PpoConfig {
   uint64_t seed = 1;             // run seed (ours)
 
   int buffer_size() const { return num_envs * time_horizon; }
+  bool operator==(const PpoConfig&) const = default;
 };
 
 // a part of a curriculum: which colons, for how many env steps
@@ -53,7 +54,8 @@ struct Stage {
   // with seeds seed0.. and complexities uniform in [lo, hi]
   int generated = 0;
   uint64_t generated_seed0 = 1000;
-  double complexity_lo = 0.0, complexity_hi = 0.0;
+  double complexity_lo = 0.0, complexity_hi = 0.0;  // complexity_hi absent: complexity_lo
+  bool operator==(const Stage&) const = default;
 };
 
 struct TrainConfig {
@@ -62,10 +64,11 @@ struct TrainConfig {
   env::EnvConfig env;
   std::vector<Stage> stages;
   std::string yaml;  // the config file's text, copied into the run folder
+  bool operator==(const TrainConfig&) const = default;
 };
 
-// reads ppo, net, stages and the env sections; every key checked
-TrainConfig TrainConfigFromYaml(const Config& root);
+// reads a run config's root: ppo, net, stages and the env sections; every key checked
+TrainConfig FromConfig(const Config& root);
 TrainConfig LoadTrainConfig(const std::string& path);
 
 }  // namespace colonsim::rl

@@ -28,10 +28,11 @@ struct LumenConfig {
   double threshold_max = 40.0;   // ... and at most this: a lumen is dark in absolute terms
   double min_area = 0.012;       // smallest region, fraction of the crop's area
   double max_contrast = 0.6;     // region mean grey / mean grey of the rest of the crop must be below
+  bool operator==(const LumenConfig&) const = default;
 };
 
 // reads a lumen section (keys as in configs/lumen.yaml); throws Error on bad values
-LumenConfig LumenConfigFromYaml(const Config& cfg);
+LumenConfig FromConfig(const Config& section);
 
 struct Lumen {
   bool detected = false;
