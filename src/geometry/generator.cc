@@ -146,6 +146,135 @@ bool SelfClear(const Centerline& c, const std::vector<double>& radius_at_point) 
   return true;
 }
 
+// the landmarks of a generated colon: where each segment starts
+std::vector<Landmark> SegmentLandmarks(const std::vector<double>& corner_arc, double len) {
+  return {
+      {"rectum", 0.0},
+      {"sigmoid", corner_arc[kRectosigmoid] - 20},
+      {"descending", corner_arc[kDescending]},
+      {"splenic_flexure", corner_arc[kSplenic] - 30},
+      {"transverse", corner_arc[kSplenic] + 30},
+      {"hepatic_flexure", corner_arc[kHepatic] - 30},
+      {"ascending", corner_arc[kHepatic] + 30},
+      {"caecum", len - 70},
+  };
+}
+
+// tube radius and haustral fold period at 1 mm stations along the path
+struct TubeProfile {
+  std::vector<double> radius_mm, period_mm;
+};
+
+// the segments' radii (jittered per segment by `rng`) and fold periods,
+// blended over 40 mm at each landmark, the radius kept under the bend radius
+// at acute bends, where the inner wall would fold through itself
+TubeProfile ProfileAlong(double len, const std::vector<Landmark>& marks, const std::vector<Corner>& layout,
+                         const std::vector<double>& corner_arc, double jitter_mm, std::mt19937_64& rng) {
+  const int stations = static_cast<int>(std::ceil(len)) + 1;
+  TubeProfile p{std::vector<double>(stations), std::vector<double>(stations)};
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<double> seg_scale(std::size(kSegments));
+  for (auto& sc : seg_scale) sc = 1.0 + (jitter_mm > 0 ? 0.08 * u(rng) : 0.0);
+  for (int i = 0; i < stations; ++i) {
+    double r = kSegments[0].radius_mm * seg_scale[0], per = kSegments[0].fold_period_mm;
+    for (size_t m = 1; m < marks.size(); ++m) {
+      const double w = Smoothstep(marks[m].arc_mm - 20, marks[m].arc_mm + 20, i);
+      r += w * (kSegments[m].radius_mm * seg_scale[m] - r);
+      per = w > 0.5 ? kSegments[m].fold_period_mm : per;
+    }
+    p.radius_mm[i] = r;
+    p.period_mm[i] = per;
+  }
+  for (size_t k = 1; k + 1 < layout.size(); ++k) {
+    if (layout[k].fillet_mm != kAcuteFilletMm) continue;
+    for (int i = 0; i < stations; ++i) {
+      const double d = std::abs(i - corner_arc[k]);
+      const double cap = 0.9 * kAcuteFilletMm + Smoothstep(30, 60, d) * 40.0;
+      p.radius_mm[i] = std::min(p.radius_mm[i], cap);
+    }
+  }
+  return p;
+}
+
+// rings of `ring_vertices` swept along the centreline on a rotation-minimising
+// frame, shaped by the profile's radius, haustral folds and taeniae, joined
+// into a tube; returns the frame's normal at the last ring
+Vector3d SweepTube(const Centerline& cl, const TubeProfile& profile, const GeneratorParams& params, Mesh* mesh) {
+  const double len = cl.length_mm();
+  const int stations = static_cast<int>(profile.radius_mm.size());
+  const std::vector<double>& radius = profile.radius_mm;
+  const std::vector<double>& period = profile.period_mm;
+  const int nr = params.ring_vertices;
+  const int rings = static_cast<int>(std::floor(len / params.ring_step_mm)) + 1;
+  Vector3d t = cl.TangentAt(0);
+  Vector3d nrm = t.unitOrthogonal();
+  double phase = 0;  // haustral phase, folds where it crosses half-integers
+  auto& verts = mesh->vertices_mm;
+  auto& tris = mesh->triangles;
+  for (int r = 0; r < rings; ++r) {
+    const double s = std::min(len, r * params.ring_step_mm);
+    const Vector3d tn = cl.TangentAt(s);
+    nrm = (nrm - nrm.dot(tn) * tn).normalized();
+    t = tn;
+    const Vector3d bin = t.cross(nrm);
+    const int st = std::min(stations - 1, static_cast<int>(s));
+    if (r > 0 && period[st] > 0) phase += params.ring_step_mm / period[st];
+    const double frac = phase - std::floor(phase) - 0.5;
+    const double fold = period[st] > 0 ? std::exp(-0.5 * std::pow(frac * period[st] / 3.5, 2)) : 0.0;
+    const double taenia_phase = 0.004 * s;  // the three taeniae twist slowly
+    for (int k = 0; k < nr; ++k) {
+      const double th = 2 * M_PI * k / nr;
+      const double tri = std::cos(3 * (th - taenia_phase));
+      double rr = radius[st] * (1.0 - (period[st] > 0 ? 0.05 * tri : 0.0));
+      rr *= 1.0 - params.fold_depth * fold * (0.6 + 0.4 * tri);
+      verts.push_back((cl.PointAt(s) + rr * (std::cos(th) * nrm + std::sin(th) * bin)).cast<float>());
+    }
+    if (r > 0) {
+      const int a0 = (r - 1) * nr, b0 = r * nr;
+      for (int k = 0; k < nr; ++k) {
+        const int k1 = (k + 1) % nr;
+        tris.emplace_back(a0 + k, a0 + k1, b0 + k1);
+        tris.emplace_back(a0 + k, b0 + k1, b0 + k);
+      }
+    }
+  }
+  return nrm;
+}
+
+// closes the tube of `rings` rings of `nr` vertices: a flat cap behind the
+// rectum, and the caecum's dome (the blind end of the colon) of radius `re`
+// about the frame normal `nrm` of the last ring
+void CloseEnds(const Centerline& cl, int rings, int nr, double re, const Vector3d& nrm, Mesh* mesh) {
+  auto& verts = mesh->vertices_mm;
+  auto& tris = mesh->triangles;
+  const int start_centre = static_cast<int>(verts.size());
+  verts.push_back(cl.PointAt(0).cast<float>());
+  for (int k = 0; k < nr; ++k) tris.emplace_back(start_centre, (k + 1) % nr, k);
+  const double len = cl.length_mm();
+  const Vector3d end = cl.PointAt(len), te = cl.TangentAt(len);
+  const Vector3d bin = te.cross(nrm);
+  int prev = (rings - 1) * nr;
+  for (int d = 1; d <= 3; ++d) {
+    const double ang = d * M_PI / 8;
+    const int base = static_cast<int>(verts.size());
+    for (int k = 0; k < nr; ++k) {
+      const double th = 2 * M_PI * k / nr;
+      verts.push_back(
+          (end + re * std::sin(ang) * te + re * std::cos(ang) * (std::cos(th) * nrm + std::sin(th) * bin))
+              .cast<float>());
+    }
+    for (int k = 0; k < nr; ++k) {
+      const int k1 = (k + 1) % nr;
+      tris.emplace_back(prev + k, prev + k1, base + k1);
+      tris.emplace_back(prev + k, base + k1, base + k);
+    }
+    prev = base;
+  }
+  const int end_centre = static_cast<int>(verts.size());
+  verts.push_back((end + re * te).cast<float>());
+  for (int k = 0; k < nr; ++k) tris.emplace_back(end_centre, prev + k, prev + (k + 1) % nr);
+}
+
 }  // namespace
 
 GeneratorParams NamedColonParams(int index) {
@@ -172,116 +301,21 @@ ColonModel GenerateColon(const GeneratorParams& params, const std::string& name)
     const auto layout = Layout(c, params.jitter_mm, rng);
     Centerline cl(Resample(FilletPath(layout, &corner_arc), 1.0));
     const double len = cl.length_mm();
-
-    // landmarks: where each segment starts
-    std::vector<Landmark> marks = {
-        {"rectum", 0.0},
-        {"sigmoid", corner_arc[kRectosigmoid] - 20},
-        {"descending", corner_arc[kDescending]},
-        {"splenic_flexure", corner_arc[kSplenic] - 30},
-        {"transverse", corner_arc[kSplenic] + 30},
-        {"hepatic_flexure", corner_arc[kHepatic] - 30},
-        {"ascending", corner_arc[kHepatic] + 30},
-        {"caecum", len - 70},
-    };
-
-    // radius and fold period along the path, 1 mm stations, blended over 40 mm
-    const int stations = static_cast<int>(std::ceil(len)) + 1;
-    std::vector<double> radius(stations), period(stations);
-    std::uniform_real_distribution<double> u(-1, 1);
-    std::vector<double> seg_scale(std::size(kSegments));
-    for (auto& s : seg_scale) s = 1.0 + (params.jitter_mm > 0 ? 0.08 * u(rng) : 0.0);
-    for (int i = 0; i < stations; ++i) {
-      double r = kSegments[0].radius_mm * seg_scale[0], per = kSegments[0].fold_period_mm;
-      for (size_t m = 1; m < marks.size(); ++m) {
-        const double w = Smoothstep(marks[m].arc_mm - 20, marks[m].arc_mm + 20, i);
-        r += w * (kSegments[m].radius_mm * seg_scale[m] - r);
-        per = w > 0.5 ? kSegments[m].fold_period_mm : per;
-      }
-      radius[i] = r;
-      period[i] = per;
-    }
-    // at an acute bend the inner wall would fold through itself: keep the
-    // tube radius under the bend radius there
-    for (size_t k = 1; k + 1 < layout.size(); ++k) {
-      if (layout[k].fillet_mm != kAcuteFilletMm) continue;
-      for (int i = 0; i < stations; ++i) {
-        const double d = std::abs(i - corner_arc[k]);
-        const double cap = 0.9 * kAcuteFilletMm + Smoothstep(30, 60, d) * 40.0;
-        radius[i] = std::min(radius[i], cap);
-      }
-    }
+    const std::vector<Landmark> marks = SegmentLandmarks(corner_arc, len);
+    const TubeProfile profile = ProfileAlong(len, marks, layout, corner_arc, params.jitter_mm, rng);
+    const int stations = static_cast<int>(profile.radius_mm.size());
     std::vector<double> radius_at_point(cl.points_mm().size());
     for (size_t i = 0; i < radius_at_point.size(); ++i)
-      radius_at_point[i] = radius[std::min<int>(stations - 1, static_cast<int>(cl.arc_mm(i)))];
+      radius_at_point[i] = profile.radius_mm[std::min<int>(stations - 1, static_cast<int>(cl.arc_mm(i)))];
     if (CountAcuteBends(cl) != expected_bends || !SelfClear(cl, radius_at_point)) continue;
 
-    // sweep rings along a rotation-minimising frame
     ColonModel model;
     model.name = name;
     model.centerline = cl;
     model.landmarks = marks;
-    const int nr = params.ring_vertices;
+    const Vector3d last_normal = SweepTube(cl, profile, params, &model.mesh);
     const int rings = static_cast<int>(std::floor(len / params.ring_step_mm)) + 1;
-    Vector3d t = cl.TangentAt(0);
-    Vector3d nrm = t.unitOrthogonal();
-    double phase = 0;  // haustral phase, folds where it crosses half-integers
-    auto& verts = model.mesh.vertices_mm;
-    auto& tris = model.mesh.triangles;
-    for (int r = 0; r < rings; ++r) {
-      const double s = std::min(len, r * params.ring_step_mm);
-      const Vector3d tn = cl.TangentAt(s);
-      nrm = (nrm - nrm.dot(tn) * tn).normalized();
-      t = tn;
-      const Vector3d bin = t.cross(nrm);
-      const int st = std::min(stations - 1, static_cast<int>(s));
-      if (r > 0 && period[st] > 0) phase += params.ring_step_mm / period[st];
-      const double frac = phase - std::floor(phase) - 0.5;
-      const double fold = period[st] > 0 ? std::exp(-0.5 * std::pow(frac * period[st] / 3.5, 2)) : 0.0;
-      const double taenia_phase = 0.004 * s;  // the three taeniae twist slowly
-      for (int k = 0; k < nr; ++k) {
-        const double th = 2 * M_PI * k / nr;
-        const double tri = std::cos(3 * (th - taenia_phase));
-        double rr = radius[st] * (1.0 - (period[st] > 0 ? 0.05 * tri : 0.0));
-        rr *= 1.0 - params.fold_depth * fold * (0.6 + 0.4 * tri);
-        verts.push_back((cl.PointAt(s) + rr * (std::cos(th) * nrm + std::sin(th) * bin)).cast<float>());
-      }
-      if (r > 0) {
-        const int a0 = (r - 1) * nr, b0 = r * nr;
-        for (int k = 0; k < nr; ++k) {
-          const int k1 = (k + 1) % nr;
-          tris.emplace_back(a0 + k, a0 + k1, b0 + k1);
-          tris.emplace_back(a0 + k, b0 + k1, b0 + k);
-        }
-      }
-    }
-    // rectum: a flat cap behind the start
-    const int start_centre = static_cast<int>(verts.size());
-    verts.push_back(cl.PointAt(0).cast<float>());
-    for (int k = 0; k < nr; ++k) tris.emplace_back(start_centre, (k + 1) % nr, k);
-    // caecum: a dome, the blind end of the colon
-    const Vector3d end = cl.PointAt(len), te = cl.TangentAt(len);
-    const Vector3d bin = te.cross(nrm);
-    const double re = radius[stations - 1];
-    int prev = (rings - 1) * nr;
-    for (int d = 1; d <= 3; ++d) {
-      const double ang = d * M_PI / 8;
-      const int base = static_cast<int>(verts.size());
-      for (int k = 0; k < nr; ++k) {
-        const double th = 2 * M_PI * k / nr;
-        verts.push_back((end + re * std::sin(ang) * te +
-                         re * std::cos(ang) * (std::cos(th) * nrm + std::sin(th) * bin)).cast<float>());
-      }
-      for (int k = 0; k < nr; ++k) {
-        const int k1 = (k + 1) % nr;
-        tris.emplace_back(prev + k, prev + k1, base + k1);
-        tris.emplace_back(prev + k, base + k1, base + k);
-      }
-      prev = base;
-    }
-    const int end_centre = static_cast<int>(verts.size());
-    verts.push_back((end + re * te).cast<float>());
-    for (int k = 0; k < nr; ++k) tris.emplace_back(end_centre, prev + k, prev + (k + 1) % nr);
+    CloseEnds(cl, rings, params.ring_vertices, profile.radius_mm[stations - 1], last_normal, &model.mesh);
     FinalizeColon(model);
     return model;
   }
