@@ -70,6 +70,8 @@ NetConfig GetConfig(Reader& r) {
   if (nb < 1 || nb > 8) throw Error("checkpoint " + r.path + ": bad branch count (corrupt file)");
   c.branches.resize(nb);
   for (auto& b : c.branches) b = r.Get<int32_t>();
+  // before anything is sized from it: a forged header is named with its file
+  c.Validate("checkpoint " + r.path);
   return c;
 }
 
