@@ -64,6 +64,7 @@ void World::Impl::ReservePatchCapacity() {
   dynamic_local.reserve(max_patch_nodes);
   patch_triangles.reserve(max_patch_triangles);
   patch_triangle_ids.reserve(max_patch_triangles);
+  relax_triangle_ids.reserve(2 * static_cast<size_t>(max_patch_triangles));
   in_patch.assign(model.mesh.triangles.size(), 0);
   contact_candidates.reserve(max_patch_triangles);
   relaxing.reserve(n);
@@ -175,6 +176,8 @@ void World::Impl::BuildPatch(double center_arc) {
   RefillPatchBody();
   // triangles for contact and for the inside test
   for (int t : patch_triangle_ids) in_patch[t] = 0;
+  for (int t : relax_triangle_ids) in_patch[t] = 0;
+  relax_triangle_ids.clear();
   patch_triangles.clear();
   patch_triangle_ids.clear();
   const auto& tris = model.mesh.triangles;
@@ -183,6 +186,9 @@ void World::Impl::BuildPatch(double center_arc) {
     if (local[t[0]] >= 0 && local[t[1]] >= 0 && local[t[2]] >= 0) {
       patch_triangles.emplace_back(local[t[0]], local[t[1]], local[t[2]]);
       patch_triangle_ids.push_back(i);
+      in_patch[i] = 1;
+    } else if (relaxing_flag[t[0]] || relaxing_flag[t[1]] || relaxing_flag[t[2]]) {
+      relax_triangle_ids.push_back(i);
       in_patch[i] = 1;
     }
   }
@@ -279,7 +285,7 @@ bool World::Impl::InsideWall(const Eigen::Vector3d& p_in) const {
     const int u = (axis + 1) % 3, v = (axis + 2) % 3;
     int crossings = index.Crossings(axis, p_in, surface, skip);
     const Eigen::Vector3d p = geometry::SurfaceIndex::RayOrigin(axis, p_in);
-    for (int t : patch_triangle_ids) {
+    for (const std::vector<int>* ids : {&patch_triangle_ids, &relax_triangle_ids}) for (int t : *ids) {
       const Eigen::Vector3i& tri = model.mesh.triangles[t];
       const Eigen::Vector3f& a = surface[tri[0]];
       const Eigen::Vector3f& b = surface[tri[1]];

@@ -115,7 +115,11 @@ struct World::Impl {
   std::vector<int> dynamic_local;    // patch-local indices of dynamic nodes
   std::vector<Eigen::Vector3i> patch_triangles;  // patch-local indices
   std::vector<int> patch_triangle_ids;           // their mesh triangle indices
-  std::vector<unsigned char> in_patch;           // per mesh triangle
+  // triangles outside the patch with a corner still relaxing back to rest at
+  // the last rebuild: they may lie outside the surface index's rest cells, so
+  // the inside test takes them directly, as the patch's
+  std::vector<int> relax_triangle_ids;
+  std::vector<unsigned char> in_patch;           // per mesh triangle: tested directly
   double patch_center_arc = 0;
   Eigen::Vector3d patch_center_mm = Eigen::Vector3d::Zero();  // the capsule centre the patch was built at
   long rebuilds = 0;
