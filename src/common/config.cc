@@ -13,6 +13,14 @@ namespace colonsim {
 
 namespace {
 
+// "= v is out of range [lo, hi]", the problem of a value outside its bounds
+template <class T, class U>
+std::string OutOfRange(T v, U lo, U hi) {
+  std::ostringstream s;
+  s << "= " << v << " is out of range [" << lo << ", " << hi << "]";
+  return s.str();
+}
+
 // the whole scalar as a decimal integer that fits in T; yaml-cpp's own
 // conversion would read 010 as octal and wrap a negative value round into an
 // unsigned one
@@ -96,11 +104,7 @@ int Config::GetInt(const std::string& key, int fallback, int lo, int hi) const {
   } catch (const YAML::Exception&) {
     Error(key, "must be an integer");
   }
-  if (v < lo || v > hi) {
-    std::ostringstream s;
-    s << "= " << v << " is out of range [" << lo << ", " << hi << "]";
-    Error(key, s.str());
-  }
+  if (v < lo || v > hi) Error(key, OutOfRange(v, lo, hi));
   return static_cast<int>(v);
 }
 
@@ -110,11 +114,7 @@ int64_t Config::GetInt64(const std::string& key, int64_t fallback, int64_t lo, i
   int64_t v = fallback;
   if (!ParseDecimal(impl_->node[key], &v))
     Error(key, "must be an integer (digits only, e.g. 1500000, not 1.5e6)");
-  if (v < lo || v > hi) {
-    std::ostringstream s;
-    s << "= " << v << " is out of range [" << lo << ", " << hi << "]";
-    Error(key, s.str());
-  }
+  if (v < lo || v > hi) Error(key, OutOfRange(v, lo, hi));
   return v;
 }
 
@@ -124,11 +124,7 @@ uint64_t Config::GetUint64(const std::string& key, uint64_t fallback, uint64_t l
   uint64_t v = fallback;
   if (!ParseDecimal(impl_->node[key], &v))
     Error(key, "must be a non-negative integer (digits only, e.g. 1000, not 1e3)");
-  if (v < lo || v > hi) {
-    std::ostringstream s;
-    s << "= " << v << " is out of range [" << lo << ", " << hi << "]";
-    Error(key, s.str());
-  }
+  if (v < lo || v > hi) Error(key, OutOfRange(v, lo, hi));
   return v;
 }
 

@@ -285,7 +285,7 @@ bool World::Impl::InsideWall(const Eigen::Vector3d& p_in) const {
     const int u = (axis + 1) % 3, v = (axis + 2) % 3;
     int crossings = index.Crossings(axis, p_in, surface, skip);
     const Eigen::Vector3d p = geometry::SurfaceIndex::RayOrigin(axis, p_in);
-    for (const std::vector<int>* ids : {&patch_triangle_ids, &relax_triangle_ids}) for (int t : *ids) {
+    auto cross_directly = [&](int t) {
       const Eigen::Vector3i& tri = model.mesh.triangles[t];
       const Eigen::Vector3f& a = surface[tri[0]];
       const Eigen::Vector3f& b = surface[tri[1]];
@@ -294,9 +294,11 @@ bool World::Impl::InsideWall(const Eigen::Vector3d& p_in) const {
       if (std::max({a[u], b[u], c[u]}) < p[u] || std::min({a[u], b[u], c[u]}) > p[u] ||
           std::max({a[v], b[v], c[v]}) < p[v] || std::min({a[v], b[v], c[v]}) > p[v] ||
           std::max({a[axis], b[axis], c[axis]}) < p[axis])
-        continue;
+        return;
       crossings += geometry::RayHitsTriangle(p, d, a.cast<double>(), b.cast<double>(), c.cast<double>(), true);
-    }
+    };
+    for (int t : patch_triangle_ids) cross_directly(t);
+    for (int t : relax_triangle_ids) cross_directly(t);
     votes += crossings % 2;
   }
   return votes >= 2;
