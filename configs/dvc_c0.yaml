@@ -3,7 +3,7 @@
 # configs/env.yaml, world.yaml, camera.yaml and lumen.yaml (defaults apply).
 ppo:
   num_envs: 4                   # envs stepped together (ours: 2 per core)
-  env_threads: 2                # vectorised env worker threads (ours: one per core)
+  threads: 2                    # threads of the one pool that steps the envs and runs the network and Adam (ours: one per core)
   time_horizon: 64              # steps per env per update (ML-Agents time_horizon)
   sequence_length: 64           # LSTM backprop window (ML-Agents default)
   minibatch_size: 64            # samples per gradient step (paper: batch size 64)
@@ -21,7 +21,6 @@ ppo:
   normalize_advantages: true    # over the update buffer (ML-Agents)
   checkpoint_every_steps: 100000  # env steps between checkpoints (ours)
   keep_checkpoint_every_steps: 500000  # env steps: also keep the checkpoint past each multiple, to branch DVC_C0+C1 off at 1M (ours)
-  learner_threads: 2            # threads of the network's forward/backward (ours)
   seed: 1                       # run seed (ours)
 net:
   input_size: 128               # px (paper)

@@ -6,7 +6,7 @@
 # steps).
 ppo:
   num_envs: 4                   # envs stepped together (ours: 2 per core)
-  env_threads: 2                # vectorised env worker threads (ours)
+  threads: 2                    # threads of the one pool that steps the envs and runs the network and Adam (ours: one per core)
   checkpoint_every_steps: 100000  # env steps between checkpoints (ours)
   seed: 1                       # run seed (ours)
 env:

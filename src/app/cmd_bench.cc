@@ -7,6 +7,7 @@
 
 #include "colonsim/app/commands.h"
 #include "colonsim/app/evaluation.h"
+#include "colonsim/common/thread_pool.h"
 #include "colonsim/control/controller.h"
 #include "colonsim/env/vec_env.h"
 #include "colonsim/geometry/io.h"
@@ -99,7 +100,8 @@ void BenchEnv(const BenchArgs& a) {
   ReadWholeConfig(root);
   root.CheckAllUsed();
   const int envs = a.envs > 0 ? a.envs : 2 * a.threads;
-  env::VecEnv vec({model}, env_config, envs, a.threads, 1);
+  ThreadPool pool(a.threads);
+  env::VecEnv vec({model}, env_config, envs, pool, 1);
   vec.Reset();
   std::mt19937_64 rng(2);
   std::uniform_int_distribution<int> d(-1, 1);
@@ -129,7 +131,7 @@ void AddBenchCommand(CLI::App& app) {
 
   auto* e = bench->add_subcommand("env", "Vectorised env throughput (random actions)");
   e->add_option("--colon", a->colon, "C0..C3 or a mesh path")->capture_default_str();
-  e->add_option("--threads", a->threads, "worker threads")->check(CLI::Range(1, 64))->capture_default_str();
+  e->add_option("--threads", a->threads, "pool threads")->check(CLI::Range(1, 64))->capture_default_str();
   e->add_option("--envs", a->envs, "envs (default: 2 per thread)");
   e->add_option("--steps", a->steps, "steps per env")->check(CLI::Range(10, 1000000))->capture_default_str();
   e->add_option("--config", a->config, "YAML config");

@@ -18,6 +18,7 @@
 #include "colonsim/control/network_policy.h"
 #include "colonsim/common/error.h"
 #include "colonsim/common/progress.h"
+#include "colonsim/common/thread_pool.h"
 #include "colonsim/env/vec_env.h"
 #include "colonsim/geometry/io.h"
 #include "colonsim/geometry/stats.h"
@@ -159,7 +160,7 @@ metrics::Episode RunEpisode(env::ColonEnv& env, control::Controller& controller,
 namespace {
 
 // every worker's env, controller and (when supervised) simulated user and
-// supervisor; index t belongs to worker thread t
+// supervisor; index t belongs to pool thread t
 struct Workers {
   std::vector<std::unique_ptr<env::ColonEnv>> envs;
   std::vector<std::unique_ptr<control::Controller>> controllers;
@@ -194,8 +195,8 @@ void CreateOutDir(const std::string& out_dir) {
                 "); choose a writable place");
 }
 
-// what the workers and the status loop share; `mu` guards done, finished,
-// paths, result and error
+// what the pool's threads share; `mu` guards done, finished, paths, result
+// and error
 struct EvalRun {
   EvalRun(const EvalRequest& request, const env::EnvConfig& env_cfg, metrics::RunInfo run_info)
       : req(request),
@@ -240,8 +241,10 @@ void WriteRunFiles(EvalRun& run) {
 }
 
 // worker t: takes the next episode until none is left, the run stops or
-// another worker failed; each finished episode's files are written at once
-void RunEpisodes(EvalRun& run, Workers& workers, int t, const std::atomic<bool>* stop) {
+// another worker failed; each finished episode's files are written at once.
+// `after_step` (may be empty) runs after each of its steps.
+void RunEpisodes(EvalRun& run, Workers& workers, int t, const std::atomic<bool>* stop,
+                 const std::function<void()>& after_step) {
   const EvalRequest& req = run.req;
   env::ColonEnv& env = *workers.envs[t];
   control::Controller& controller = *workers.controllers[t];
@@ -253,6 +256,7 @@ void RunEpisodes(EvalRun& run, Workers& workers, int t, const std::atomic<bool>*
                                             run.env_config.control_hz);
     auto on_step = [&](const env::ColonEnv& e) {
       ++run.steps_done;
+      if (after_step) after_step();
       if (!video) return;
       char caption[96];
       std::snprintf(caption, sizeof caption, "%s  t %.1f s  progress %.0f%%", req.controller.c_str(),
@@ -274,9 +278,10 @@ void RunEpisodes(EvalRun& run, Workers& workers, int t, const std::atomic<bool>*
   }
 }
 
-void Worker(EvalRun& run, Workers& workers, int t, const std::atomic<bool>* stop) {
+void Worker(EvalRun& run, Workers& workers, int t, const std::atomic<bool>* stop,
+            const std::function<void()>& after_step) {
   try {
-    RunEpisodes(run, workers, t, stop);
+    RunEpisodes(run, workers, t, stop, after_step);
   } catch (...) {
     std::lock_guard<std::mutex> lock(run.mu);
     if (!run.error) run.error = std::current_exception();
@@ -284,34 +289,50 @@ void Worker(EvalRun& run, Workers& workers, int t, const std::atomic<bool>* stop
   }
 }
 
-// a status line while the workers run: every 0.5 s on a terminal, every
-// 10 s in a log, and once at the end; returns when all have ended
-void ShowStatusAndJoin(EvalRun& run, std::vector<std::thread>& pool, const std::string& colon,
-                       const std::atomic<bool>* stop) {
+// the status line, when due or at the end (every 0.5 s on a terminal, every
+// 10 s in a log, and once at the end); returns whether the run has ended:
+// all episodes finished, stopped or failed
+bool ShowStatus(EvalRun& run, StatusLine& status, const std::string& colon, const std::atomic<bool>* stop) {
   const EvalRequest& req = run.req;
+  std::lock_guard<std::mutex> lock(run.mu);
+  int n = 0, ok = 0;
+  int64_t finished_steps = 0;
+  for (int k = 0; k < req.episodes; ++k)
+    if (run.finished[k])
+      ++n, ok += run.done[k].success > 0, finished_steps += static_cast<int64_t>(run.done[k].steps);
+  const bool last = n == req.episodes || (stop && stop->load()) || run.failed;
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - run.t0).count();
+  if (!last && !status.Due(el)) return false;
+  const double rate = run.steps_done / std::max(el, 1e-9);
+  // remaining work: the finished episodes' mean length, or the horizon
+  const double per_episode = n ? double(finished_steps) / n : run.env_config.horizon_steps;
+  const double eta = rate > 0 ? (req.episodes - n) * per_episode / rate : NAN;
+  char line[512];
+  std::snprintf(line, sizeof line, "[eval %s on %s] episodes %d/%d  success %d  steps %lld  %.0f steps/s  ETA %s",
+                req.controller.c_str(), colon.c_str(), n, req.episodes, ok,
+                static_cast<long long>(run.steps_done.load()), rate, FormatEta(eta).c_str());
+  status.Print(el, line);
+  return last;
+}
+
+// the episodes on one pool thread each; thread 0 (the caller) also keeps the
+// status line, from its own steps and, once it has no episode left, every
+// 100 ms until the run has ended
+void RunOnPool(EvalRun& run, Workers& workers, const std::string& colon, const std::atomic<bool>* stop) {
   StatusLine status(/*tty_every_s=*/0.5, /*log_every_s=*/10.0);
-  for (bool last = false; !last;) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    std::lock_guard<std::mutex> lock(run.mu);
-    int n = 0, ok = 0;
-    int64_t finished_steps = 0;
-    for (int k = 0; k < req.episodes; ++k)
-      if (run.finished[k])
-        ++n, ok += run.done[k].success > 0, finished_steps += static_cast<int64_t>(run.done[k].steps);
-    last = n == req.episodes || (stop && stop->load()) || run.failed;
+  auto status_if_due = [&] {
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - run.t0).count();
-    if (!last && !status.Due(el)) continue;
-    const double rate = run.steps_done / std::max(el, 1e-9);
-    // remaining work: the finished episodes' mean length, or the horizon
-    const double per_episode = n ? double(finished_steps) / n : run.env_config.horizon_steps;
-    const double eta = rate > 0 ? (req.episodes - n) * per_episode / rate : NAN;
-    char line[512];
-    std::snprintf(line, sizeof line, "[eval %s on %s] episodes %d/%d  success %d  steps %lld  %.0f steps/s  ETA %s",
-                  req.controller.c_str(), colon.c_str(), n, req.episodes, ok,
-                  static_cast<long long>(run.steps_done.load()), rate, FormatEta(eta).c_str());
-    status.Print(el, line);
-  }
-  for (auto& t : pool) t.join();
+    if (status.Due(el)) ShowStatus(run, status, colon, stop);
+  };
+  ThreadPool pool(static_cast<int>(workers.envs.size()));
+  pool.RunOnEach([&](int t) {
+    if (t != 0) {
+      Worker(run, workers, t, stop, nullptr);
+      return;
+    }
+    Worker(run, workers, 0, stop, status_if_due);
+    while (!ShowStatus(run, status, colon, stop)) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  });
   status.Finish();
 }
 
@@ -343,10 +364,7 @@ EvalResult Evaluate(const EvalRequest& req, const Config& root, const std::atomi
   info.colon = model->name;
   info.config = root.Dump();
   EvalRun run(req, env_config, std::move(info));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < static_cast<int>(workers.envs.size()); ++t)
-    pool.emplace_back(Worker, std::ref(run), std::ref(workers), t, stop);
-  ShowStatusAndJoin(run, pool, model->name, stop);
+  RunOnPool(run, workers, model->name, stop);
   WriteRunFiles(run);
   if (run.error) std::rethrow_exception(run.error);
   run.result.interrupted = stop && stop->load();

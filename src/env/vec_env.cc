@@ -16,14 +16,10 @@ uint64_t EpisodeSeed(uint64_t run_seed, int env, int64_t episode) {
 }
 
 VecEnv::VecEnv(std::vector<std::shared_ptr<const geometry::ColonModel>> models, const EnvConfig& config,
-               int num_envs, int num_threads, uint64_t run_seed)
-    : models_(std::move(models)), config_(config), run_seed_(run_seed) {
-  if (num_envs < 1 || num_threads < 1 || models_.empty())
-    throw Error("vectorised env: need at least one env, one thread and one colon");
-  num_threads = std::min(num_threads, num_envs);
+               int num_envs, ThreadPool& pool, uint64_t run_seed)
+    : models_(std::move(models)), config_(config), pool_(&pool), run_seed_(run_seed) {
+  if (num_envs < 1 || models_.empty()) throw Error("vectorised env: need at least one env and one colon");
   envs_.resize(num_envs);
-  owner_.resize(num_envs);
-  for (int i = 0; i < num_envs; ++i) owner_[i] = i % num_threads;
   frame_bytes_ = config.image_size * config.image_size * 3;
   observations_.assign(static_cast<size_t>(frame_bytes_) * num_envs, 0);
   rewards_.assign(num_envs, 0.0);
@@ -34,67 +30,28 @@ VecEnv::VecEnv(std::vector<std::shared_ptr<const geometry::ColonModel>> models, 
   ends_.assign(num_envs, EndReason::kNone);
   last_info_.resize(num_envs);
   episode_.assign(num_envs, 0);
-  for (int w = 0; w < num_threads; ++w) workers_.emplace_back([this, w] { WorkerLoop(w); });
-  // each env is built on its own worker: its GL context lives on that thread
-  const std::function<void(int)> build = [&](int i) {
-    envs_[i] = std::make_unique<ColonEnv>(models_[(i + run_seed_) % models_.size()], config_);
-  };
-  RunOnWorkers(build);
+  // each env is built on its own thread: its GL context lives there
+  try {
+    RunOnEnvThreads([&](int i) {
+      envs_[i] = std::make_unique<ColonEnv>(models_[(i + run_seed_) % models_.size()], config_);
+    });
+  } catch (...) {
+    DestroyEnvs();  // those already built
+    throw;
+  }
 }
 
-VecEnv::~VecEnv() {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    stop_ = true;
-  }
-  work_cv_.notify_all();
-  // the envs must die on their own threads too
-  for (auto& t : workers_) t.join();
+VecEnv::~VecEnv() { DestroyEnvs(); }
+
+void VecEnv::DestroyEnvs() {
+  RunOnEnvThreads([&](int i) { envs_[i].reset(); });
 }
 
-void VecEnv::WorkerLoop(int worker) {
-  uint64_t seen = 0;
-  for (;;) {
-    const std::function<void(int)>* task;
-    {
-      std::unique_lock<std::mutex> lock(mu_);
-      work_cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
-      if (stop_) break;
-      seen = generation_;
-      task = task_;
-    }
-    std::exception_ptr error;
-    try {
-      for (size_t i = 0; i < envs_.size(); ++i)
-        if (owner_[i] == worker) (*task)(static_cast<int>(i));
-    } catch (...) {
-      error = std::current_exception();
-    }
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      if (error && !error_) error_ = error;
-      if (--pending_ == 0) done_cv_.notify_one();
-    }
-  }
-  for (size_t i = 0; i < envs_.size(); ++i)
-    if (owner_[i] == worker) envs_[i].reset();
-}
-
-void VecEnv::RunOnWorkers(const std::function<void(int)>& f) {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    task_ = &f;
-    pending_ = static_cast<int>(workers_.size());
-    ++generation_;
-  }
-  work_cv_.notify_all();
-  std::unique_lock<std::mutex> lock(mu_);
-  done_cv_.wait(lock, [&] { return pending_ == 0; });
-  if (error_) {
-    auto e = error_;
-    error_ = nullptr;
-    std::rethrow_exception(e);
-  }
+void VecEnv::RunOnEnvThreads(const std::function<void(int)>& f) {
+  const int n = num_envs(), threads = pool_->size();
+  pool_->RunOnEach([&](int t) {
+    for (int i = t; i < n; i += threads) f(i);
+  });
 }
 
 void VecEnv::CopyObservation(int i) {
@@ -117,7 +74,7 @@ void VecEnv::Reset() {
     StartEpisode(i, 0);
     CopyObservation(i);
   };
-  RunOnWorkers(reset);
+  RunOnEnvThreads(reset);
 }
 
 void VecEnv::Step(const std::vector<Action>& actions) {
@@ -140,7 +97,7 @@ void VecEnv::Step(const std::vector<Action>& actions) {
     }
     CopyObservation(i);
   };
-  RunOnWorkers(step);
+  RunOnEnvThreads(step);
 }
 
 }  // namespace colonsim::env

@@ -7,10 +7,10 @@
 #include <type_traits>
 
 #include "colonsim/common/error.h"
+#include "colonsim/common/thread_pool.h"
 #include "kernels.h"
 #include "colonsim/nn/layers.h"
 #include "net_workspace.h"
-#include "colonsim/nn/thread_pool.h"
 
 namespace colonsim::nn {
 
@@ -51,6 +51,11 @@ NetT<T>::NetT(const NetConfig& config, int num_threads)
 }
 
 template <typename T>
+NetT<T>::NetT(const NetConfig& config, ThreadPool& pool) : NetT(config, 1) {
+  set_pool(&pool);
+}
+
+template <typename T>
 NetT<T>::~NetT() = default;
 
 template <typename T>
@@ -71,8 +76,23 @@ template <typename T>
 void NetT<T>::set_num_threads(int n) {
   if (n < 1 || n > 8)
     throw Error("nn: num_threads " + std::to_string(n) + " is outside [1, 8] (use 1 or 2 here)");
-  num_threads_ = n;
-  pool_ = std::make_unique<ThreadPool>(n);
+  own_pool_ = std::make_unique<ThreadPool>(n);
+  pool_ = own_pool_.get();
+}
+
+template <typename T>
+void NetT<T>::set_pool(ThreadPool* pool) {
+  if (!pool) {
+    set_num_threads(1);
+    return;
+  }
+  own_pool_.reset();
+  pool_ = pool;
+}
+
+template <typename T>
+int NetT<T>::num_threads() const {
+  return pool_->size();
 }
 
 template <typename T>
@@ -105,7 +125,7 @@ void NetT<T>::ZeroGrads() {
 template <typename T>
 void NetT<T>::ReserveInference(int max_n) {
   infer_ws_->Reserve(shape_, config_.activation == Activation::kSwish, max_n, max_n,
-                     num_threads_, false);
+                     pool_->size(), false);
 }
 
 // -------------------------------- forward -----------------------------------
@@ -137,7 +157,7 @@ void NetT<T>::Forward(const SeqBatch& in, Workspace& ws, T* logits, T* value) {
     throw Error("nn: this net takes previous actions (use_prev_action) but none were given");
   ws.B = in.num_seqs, ws.L = in.seq_len, ws.N = ws.B * ws.L;
   const int N = ws.N, H = s.lstm;
-  ws.Reserve(s, config_.activation == Activation::kSwish, N, ws.B, num_threads_,
+  ws.Reserve(s, config_.activation == Activation::kSwish, N, ws.B, pool_->size(),
              &ws == train_ws_.get());
   ws.obs = in.obs;
   for (int i = 0; i < N; ++i) {

@@ -4,11 +4,11 @@
 #include <type_traits>
 
 #include "colonsim/common/error.h"
+#include "colonsim/common/thread_pool.h"
 #include "kernels.h"
 #include "colonsim/nn/layers.h"
 #include "colonsim/nn/net.h"
 #include "net_workspace.h"
-#include "colonsim/nn/thread_pool.h"
 
 namespace colonsim::nn {
 

@@ -9,10 +9,10 @@
 #include <type_traits>
 #include <vector>
 
+#include "colonsim/common/thread_pool.h"
 #include "colonsim/nn/buffer.h"
-#include "kernels.h"
 #include "colonsim/nn/net.h"
-#include "colonsim/nn/thread_pool.h"
+#include "kernels.h"
 
 namespace colonsim::nn {
 

@@ -3,15 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
-#include "colonsim/nn/thread_pool.h"
+#include "colonsim/common/thread_pool.h"
 
 namespace colonsim::nn {
 
 Adam::Adam(size_t n, AdamConfig config) : config_(config), m_(n, 0.0f), v_(n, 0.0f) {}
 
-Adam::~Adam() = default;
-
-void Adam::Step(float* params, float* grads, float lr, int num_threads, float grad_scale,
+void Adam::Step(float* params, float* grads, float lr, ThreadPool* pool, float grad_scale,
                 bool zero_grads) {
   ++step_;
   const float b1 = config_.beta1, b2 = config_.beta2, eps = config_.eps;
@@ -32,16 +30,15 @@ void Adam::Step(float* params, float* grads, float lr, int num_threads, float gr
       if (zero_grads) grads[i] = 0.0f;
     }
   };
-  if (num_threads <= 1) {
+  if (!pool || pool->size() <= 1) {
     range(0, n);
     return;
   }
-  if (!pool_ || pool_->size() != num_threads) pool_ = std::make_unique<ThreadPool>(num_threads);
   // chunks are claimed, not assigned by thread: a worker that wakes late
   // leaves its share to the caller instead of leaving it unstepped
-  const size_t chunk = (n / (4 * num_threads) + 15) / 16 * 16 + 16;  // 64-byte aligned
+  const size_t chunk = (n / (4 * pool->size()) + 15) / 16 * 16 + 16;  // 64-byte aligned
   TaskCounter tasks;
-  pool_->Run([&](int) {
+  pool->Run([&](int) {
     for (size_t lo; (lo = tasks.Claim() * chunk) < n;) range(lo, std::min(n, lo + chunk));
   });
 }

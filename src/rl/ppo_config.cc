@@ -25,7 +25,7 @@ TrainConfig FromConfig(const Config& root) {
   PpoConfig& p = t.ppo;
   const Config c = root.Section("ppo");
   p.num_envs = c.GetInt("num_envs", p.num_envs, 1, 256);
-  p.env_threads = c.GetInt("env_threads", p.env_threads, 1, 64);
+  p.threads = c.GetInt("threads", p.threads, 1, 64);
   p.time_horizon = c.GetInt("time_horizon", p.time_horizon, 1, 100000);
   p.sequence_length = c.GetInt("sequence_length", p.sequence_length, 1, 10000);
   p.minibatch_size = c.GetInt("minibatch_size", p.minibatch_size, 1, 1 << 20);
@@ -44,7 +44,6 @@ TrainConfig FromConfig(const Config& root) {
   p.checkpoint_every_steps = c.GetInt64("checkpoint_every_steps", p.checkpoint_every_steps, 1, kMaxSteps);
   p.keep_checkpoint_every_steps =
       c.GetInt64("keep_checkpoint_every_steps", p.keep_checkpoint_every_steps, 0, kMaxSteps);
-  p.learner_threads = c.GetInt("learner_threads", p.learner_threads, 1, 64);
   p.seed = c.GetUint64("seed", p.seed, 0, kMaxSeed);
   const std::string where = c.where();
   if (p.time_horizon % p.sequence_length != 0)

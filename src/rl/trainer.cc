@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "colonsim/common/error.h"
+#include "colonsim/common/thread_pool.h"
 #include "colonsim/env/vec_env.h"
 #include "colonsim/geometry/generator.h"
 #include "colonsim/geometry/io.h"
@@ -163,6 +164,7 @@ class Trainer {
   std::vector<Colons> stage_colons_;
   int64_t total_ = 0;  // env steps the run ends at
   RunStore store_;
+  ThreadPool pool_;  // steps the envs, runs the net and Adam
   nn::Net net_;
   Learner learner_;
   RolloutBuffer buffer_;
@@ -182,7 +184,8 @@ Trainer::Trainer(const TrainConfig& config, const TrainOptions& options, const s
         return all;
       }()),
       store_(options.out_dir),
-      net_(config.net, config.ppo.learner_threads),
+      pool_(config.ppo.threads),
+      net_(config.net, pool_),
       learner_(&net_, config.ppo) {
   for (const auto& st : cfg_.stages) total_ += st.steps;
   if (opt_.max_steps > 0) total_ = std::min(total_, opt_.max_steps);
@@ -234,7 +237,7 @@ TrainSummary Trainer::Run() {
 
 void Trainer::RunSegment(const Stage& stage, TrainProgress* progress) {
   const PpoConfig& ppo = cfg_.ppo;
-  env::VecEnv envs(stage_colons_[state_.stage], cfg_.env, ppo.num_envs, ppo.env_threads,
+  env::VecEnv envs(stage_colons_[state_.stage], cfg_.env, ppo.num_envs, pool_,
                    env::EpisodeSeed(ppo.seed, 7919 + state_.stage, state_.segment));
   RolloutCollector collector(&envs, &net_, 0);
   collector.set_rng_state(state_.collect_rng);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "colonsim/common/thread_pool.h"
 #include "colonsim/geometry/generator.h"
 
 namespace colonsim::env {
@@ -12,18 +13,24 @@ TEST(VecEnvTest, ThreadsDoNotChangeTheEpisodes) {
       geometry::GenerateColon(geometry::NamedColonParams(0), "C0"));
   EnvConfig c;
   c.horizon_steps = 25;  // forces auto-resets inside the run
-  VecEnv one({model}, c, 3, 1, 7), two({model}, c, 3, 2, 7);
+  ThreadPool pool1(1), pool2(2), pool4(4);  // 4: a thread without an env
+  VecEnv one({model}, c, 3, pool1, 7), two({model}, c, 3, pool2, 7), four({model}, c, 3, pool4, 7);
   one.Reset();
   two.Reset();
+  four.Reset();
   ASSERT_EQ(one.observations(), two.observations());
+  ASSERT_EQ(one.observations(), four.observations());
   int resets = 0;
   for (int k = 0; k < 40; ++k) {
     std::vector<Action> actions(3);
     for (int i = 0; i < 3; ++i) actions[i] = {double((k + i) % 3 - 1), double(k % 2), 0};
     one.Step(actions);
     two.Step(actions);
+    four.Step(actions);
     ASSERT_EQ(one.observations(), two.observations()) << "step " << k;
+    ASSERT_EQ(one.observations(), four.observations()) << "step " << k;
     ASSERT_EQ(one.rewards(), two.rewards());
+    ASSERT_EQ(one.rewards(), four.rewards());
     for (int i = 0; i < 3; ++i) resets += one.dones()[i];
   }
   EXPECT_EQ(resets, 3);  // each env hit its 25-step horizon once
@@ -41,7 +48,8 @@ TEST(VecEnvTest, TruncationKeepsTheFinalObservation) {
   c.image_size = 64;
   c.horizon_steps = 4;
   const uint64_t seed = 3;
-  VecEnv envs({model}, c, 2, 2, seed);
+  ThreadPool pool(2);
+  VecEnv envs({model}, c, 2, pool, seed);
   envs.Reset();
   ColonEnv alone(model, c);  // env 1's episode 0 on its own
   alone.Reset(EpisodeSeed(seed, 1, 0));
@@ -80,7 +88,8 @@ TEST(VecEnvTest, MoreColonsThanEnvsTakeTurns) {
   EnvConfig c;
   c.horizon_steps = 3;
   const uint64_t seed = 5;
-  VecEnv envs(models, c, 2, 2, seed);
+  ThreadPool pool(2);
+  VecEnv envs(models, c, 2, pool, seed);
   envs.Reset();
   std::vector<std::string> seen[2];
   for (int i = 0; i < 2; ++i) seen[i].push_back(envs.model(i).name);

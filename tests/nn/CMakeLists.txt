@@ -1,5 +1,5 @@
 colonsim_add_test(nn_test
-  SOURCES alloc_test.cc checkpoint_test.cc layers_test.cc net_test.cc optim_test.cc thread_pool_test.cc
+  SOURCES alloc_test.cc checkpoint_test.cc layers_test.cc net_test.cc optim_test.cc
           torch_reference_test.cc
   DEPS colonsim_nn)
 target_compile_options(nn_test PRIVATE -Wno-maybe-uninitialized)

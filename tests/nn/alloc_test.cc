@@ -30,7 +30,7 @@ TEST(NnAllocTest, SteadyStateStepsDoNotAllocate) {
       seq.num_seqs = 1, seq.seq_len = 64, seq.prev_actions = nullptr;
       net.TrainForward(seq, l.data(), v.data());
       net.TrainBackward(dl.data(), dv.data());
-      adam.Step(net.params(), net.grads(), 1e-4f, threads, ClipScale(GradNorm(net.grads(), net.buffer_size()), 0.5f), true);
+      adam.Step(net.params(), net.grads(), 1e-4f, net.pool(), ClipScale(GradNorm(net.grads(), net.buffer_size()), 0.5f), true);
     };
     for (int n : {1, 8, 64}) {
       SeqBatch in = d.View();

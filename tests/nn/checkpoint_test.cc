@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "colonsim/common/error.h"
+#include "colonsim/common/thread_pool.h"
 
 namespace colonsim::nn {
 namespace {
@@ -203,9 +204,10 @@ TEST(NnAdamTest, MatchesBiasCorrectedFormula) {
 TEST(NnAdamTest, FusedScaleAndZeroMatchPlainStep) {
   std::vector<float> p1 = {1, 2, 3, 4, 5}, p2 = p1, g1 = {0.5f, -1, 2, 0, 3}, g2 = g1;
   Adam a(5), b(5);
+  ThreadPool pool(2);
   for (auto& g : g1) g *= 0.25f;
   a.Step(p1.data(), g1.data(), 0.1f);
-  b.Step(p2.data(), g2.data(), 0.1f, 2, 0.25f, true);
+  b.Step(p2.data(), g2.data(), 0.1f, &pool, 0.25f, true);
   for (int i = 0; i < 5; ++i) {
     EXPECT_FLOAT_EQ(p1[i], p2[i]);
     EXPECT_EQ(g2[i], 0.0f);

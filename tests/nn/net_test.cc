@@ -11,6 +11,7 @@
 
 #include "colonsim/common/config.h"
 #include "colonsim/common/error.h"
+#include "colonsim/common/thread_pool.h"
 #include "nn_test_util.h"
 
 namespace colonsim::nn {
@@ -260,6 +261,36 @@ TEST(NnNetTest, TwoThreadGradientsAreTheSameEveryRun) {
     for (int run = 0; run < 40; ++run) differing_runs += grads() != first;
   }
   EXPECT_EQ(differing_runs, 0);
+}
+
+// a net on a shared pool (as in training) computes a private pool's bits,
+// also with the pool used for other work in between
+TEST(NnNetTest, SharedPoolGivesThePrivatePoolsBits) {
+  NetConfig c;
+  c.input_size = 84;
+  ThreadPool pool(2);
+  Net own(c, 2), shared(c, pool);
+  EXPECT_EQ(shared.pool(), &pool);
+  EXPECT_EQ(shared.num_threads(), 2);
+  BatchData d = RandomBatch(own.shape(), c, 2, 8, 13);
+  const int N = 16, A = own.shape().act_dim;
+  auto run = [&](Net& net) {
+    std::vector<float> l(N * A), v(N), dl(N * A), dv(N);
+    net.TrainForward(d.View(), l.data(), v.data());
+    PpoLoss<float>(c, d, l.data(), v.data(), dl.data(), dv.data());
+    net.ZeroGrads();
+    net.TrainBackward(dl.data(), dv.data());
+    l.insert(l.end(), net.grads(), net.grads() + net.buffer_size());
+    return l;
+  };
+  const std::vector<float> expected = run(own);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(run(shared), expected) << k;
+    pool.RunOnEach([](int) {});
+  }
+  shared.set_pool(nullptr);  // back to a private pool of one
+  EXPECT_EQ(shared.num_threads(), 1);
+  EXPECT_NE(shared.pool(), &pool);
 }
 
 // N envs stepped one at a time follow the same path as one training sequence

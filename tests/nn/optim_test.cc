@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "colonsim/common/thread_pool.h"
 #include "nn_test_util.h"
 
 namespace colonsim::nn {
@@ -32,11 +33,12 @@ TEST(NnOptimTest, TwoThreadStepsAreTheOneThreadStepsWithABusyCore) {
   for (size_t i = 0; i < kN; ++i) p0[i] = normal(rng), g[i] = normal(rng);
   std::vector<float> p1 = p0, p2 = p0, g1 = g, g2 = g;
   Adam one(kN), two(kN);
+  ThreadPool pool(2);
   test::BusyThread busy;  // the worker often wakes after the caller is done
   int differing_steps = 0;
   for (int s = 0; s < 300; ++s) {
-    one.Step(p1.data(), g1.data(), 1e-3f, 1, 0.5f);
-    two.Step(p2.data(), g2.data(), 1e-3f, 2, 0.5f);
+    one.Step(p1.data(), g1.data(), 1e-3f, nullptr, 0.5f);
+    two.Step(p2.data(), g2.data(), 1e-3f, &pool, 0.5f);
     differing_steps += p1 != p2;
   }
   EXPECT_EQ(differing_steps, 0);

@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "colonsim/common/thread_pool.h"
 #include "colonsim/env/colon_env.h"
 #include "colonsim/env/vec_env.h"
 #include "colonsim/geometry/generator.h"
@@ -59,7 +60,8 @@ TEST(RolloutCollectorTest, TruncatedEpisodeBootstrapsFromItsFinalState) {
   nn::Net net(nc);
   net.InitParams(4);
   const uint64_t run_seed = 7;
-  env::VecEnv envs({model}, ec, 2, 1, run_seed);
+  ThreadPool pool(1);
+  env::VecEnv envs({model}, ec, 2, pool, run_seed);
   RolloutCollector collector(&envs, &net, 3);
   collector.Restart();
   RolloutBuffer b;

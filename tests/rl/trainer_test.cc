@@ -148,7 +148,7 @@ TEST_F(TrainerTest, ReadsTheShippedCurvesAndNamesABadRow) {
 TEST_F(TrainerTest, KeepsBranchPointsAndContinuesFromThem) {
   const std::string small =
       "ppo:\n  num_envs: 2\n  time_horizon: 64\n  sequence_length: 16\n  minibatch_size: 32\n  epochs: 1\n"
-      "  checkpoint_every_steps: 256\n  keep_checkpoint_every_steps: 512\n  learner_threads: 1\n"
+      "  checkpoint_every_steps: 256\n  keep_checkpoint_every_steps: 512\n  threads: 1\n"
       "net:\n  input_size: 64\nenv:\n  image_size: 64\n  horizon_steps: 200\n";
   std::ofstream(dir_ / "keep.yaml") << small << "stages:\n  - colons: C0\n    steps: 1024\n";
   std::ofstream(dir_ / "fork.yaml") << small

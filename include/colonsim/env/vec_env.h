@@ -1,6 +1,7 @@
-// N ColonEnvs stepped together on T worker threads, each thread owning its
-// envs (and so their OSMesa contexts) for their whole life. Finished envs
-// reset themselves with their next episode seed, so a batch always holds N
+// N ColonEnvs stepped together on the T threads of a pool, env i on pool
+// thread i % T for its whole life (and so its OSMesa context); between calls
+// the pool is free for other work (the learner's net). Finished envs reset
+// themselves with their next episode seed, so a batch always holds N
 // live episodes; what ended is reported in the step's terminated / truncated
 // flags (as Gymnasium and envpool separate them) and ends. A truncated
 // episode's last observation is kept, since a learner bootstraps from its
@@ -8,15 +9,12 @@
 #ifndef COLONSIM_ENV_VEC_ENV_H_
 #define COLONSIM_ENV_VEC_ENV_H_
 
-#include <condition_variable>
 #include <cstdint>
-#include <exception>
 #include <functional>
 #include <memory>
-#include <mutex>
-#include <thread>
 #include <vector>
 
+#include "colonsim/common/thread_pool.h"
 #include "colonsim/env/colon_env.h"
 
 namespace colonsim::env {
@@ -28,9 +26,10 @@ class VecEnv {
  public:
   // episode k of env i runs models[(i + k * num_envs + run_seed) % M]: with
   // more colons than envs (a generated distribution) every colon takes its
-  // turn; an env is rebuilt, on its own thread, when its colon changes
+  // turn; an env is rebuilt, on its own thread, when its colon changes.
+  // `pool` steps the envs and must outlive this.
   VecEnv(std::vector<std::shared_ptr<const geometry::ColonModel>> models, const EnvConfig& config,
-         int num_envs, int num_threads, uint64_t run_seed);
+         int num_envs, ThreadPool& pool, uint64_t run_seed);
   ~VecEnv();
   VecEnv(const VecEnv&) = delete;
   VecEnv& operator=(const VecEnv&) = delete;
@@ -69,17 +68,19 @@ class VecEnv {
   int64_t episodes_started(int i) const { return episode_[i]; }
 
  private:
-  // runs f(i) for every env on the env's own thread and waits
-  void RunOnWorkers(const std::function<void(int)>& f);
-  void WorkerLoop(int worker);
+  // runs f(i) for every env on the env's own thread and waits; rethrows the
+  // first error
+  void RunOnEnvThreads(const std::function<void(int)>& f);
+  // every env destroyed on its own thread
+  void DestroyEnvs();
   void CopyObservation(int i);
   // env i ready for its episode k (rebuilt if that episode's colon differs), reset
   void StartEpisode(int i, int64_t k);
 
   std::vector<std::shared_ptr<const geometry::ColonModel>> models_;
   EnvConfig config_;
-  std::vector<std::unique_ptr<ColonEnv>> envs_;
-  std::vector<int> owner_;  // worker of each env
+  ThreadPool* pool_;
+  std::vector<std::unique_ptr<ColonEnv>> envs_;  // env i on pool thread i % pool size
   std::vector<uint8_t> observations_;
   std::vector<double> rewards_;
   std::vector<uint8_t> terminated_, truncated_, dones_;
@@ -89,15 +90,6 @@ class VecEnv {
   std::vector<int64_t> episode_;
   uint64_t run_seed_;
   int frame_bytes_ = 0;
-
-  std::vector<std::thread> workers_;
-  std::mutex mu_;
-  std::condition_variable work_cv_, done_cv_;
-  const std::function<void(int)>* task_ = nullptr;
-  uint64_t generation_ = 0;
-  int pending_ = 0;
-  bool stop_ = false;
-  std::exception_ptr error_;
 };
 
 }  // namespace colonsim::env

@@ -8,7 +8,7 @@
 //   /* loss -> dlogits, dvalue */
 //   net.TrainBackward(dlogits, dvalue);              // grads() += dLoss/dparams
 //   float norm = GradNorm(net.grads(), net.buffer_size());
-//   adam.Step(net.params(), net.grads(), lr, net.num_threads(),
+//   adam.Step(net.params(), net.grads(), lr, net.pool(),
 //             ClipScale(norm, max_norm), /*zero_grads=*/true);  // clip + step + clear
 #ifndef COLONSIM_NN_NET_H_
 #define COLONSIM_NN_NET_H_
@@ -22,9 +22,11 @@
 #include "colonsim/nn/buffer.h"
 #include "colonsim/nn/net_config.h"
 
-namespace colonsim::nn {
-
+namespace colonsim {
 class ThreadPool;
+}  // namespace colonsim
+
+namespace colonsim::nn {
 
 // -------------------------------- parameters --------------------------------
 // One named tensor inside the flat buffer: [rows, cols] row-major at offset.
@@ -62,8 +64,11 @@ struct SeqBatch {
 template <typename T>
 class NetT {
  public:
-  // throws Error when the config cannot make a network
+  // throws Error when the config cannot make a network. The first runs on a
+  // private pool of num_threads; the second on `pool`, shared and not owned
+  // (it must outlive the net), as a training run shares its one pool.
   explicit NetT(const NetConfig& config, int num_threads = 1);
+  NetT(const NetConfig& config, ThreadPool& pool);
   ~NetT();
   NetT(const NetT&) = delete;
   NetT& operator=(const NetT&) = delete;
@@ -85,9 +90,14 @@ class NetT {
   // a tensor by name; throws Error on an unknown name
   const TensorInfo& tensor(const std::string& name) const;
 
-  // 1..8 threads for inference and training (own pool, the batch is split)
+  // the threads inference and training split the batch over: a private pool
+  // of 1..8, or a shared one (not owned; nullptr: a private one of 1). The
+  // work is cut by the pool's size alone, so a shared pool gives the bits a
+  // private one of the same size gives.
   void set_num_threads(int n);
-  int num_threads() const { return num_threads_; }
+  void set_pool(ThreadPool* pool);
+  int num_threads() const;
+  ThreadPool* pool() const { return pool_; }
 
   // --------------------------- inference ----------------------------------
   // pre-sizes the inference buffers so Infer never allocates for n <= max_n
@@ -118,8 +128,8 @@ class NetT {
   NetShape shape_;
   std::vector<TensorInfo> layout_;
   Buffer<T> params_, grads_;
-  int num_threads_ = 1;
-  std::unique_ptr<ThreadPool> pool_;
+  std::unique_ptr<ThreadPool> own_pool_;  // null while a shared pool is used
+  ThreadPool* pool_ = nullptr;
   std::unique_ptr<Workspace> infer_ws_, train_ws_;
 };
 

@@ -5,14 +5,15 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <memory>
 #include <vector>
 
 #include "colonsim/nn/buffer.h"
 
-namespace colonsim::nn {
-
+namespace colonsim {
 class ThreadPool;
+}  // namespace colonsim
+
+namespace colonsim::nn {
 
 // --------------------------------- Adam -------------------------------------
 struct AdamConfig {
@@ -26,13 +27,14 @@ class Adam {
  public:
   // moments for a buffer of n floats, zeroed
   explicit Adam(size_t n, AdamConfig config = {});
-  ~Adam();
 
   // p -= lr * mhat / (sqrt(vhat) + eps) with mhat, vhat bias-corrected by the
   // step count, for g = grads * grad_scale (pass the clipping factor here to
   // save a pass); with zero_grads the grads are cleared as they are read (saves
-  // the next ZeroGrads). Shared out over num_threads in claimed chunks.
-  void Step(float* params, float* grads, float lr, int num_threads = 1, float grad_scale = 1.0f,
+  // the next ZeroGrads). Shared out over the threads of `pool` (nullptr: the
+  // calling thread alone) in claimed chunks; each element's update is the
+  // same whichever thread takes it.
+  void Step(float* params, float* grads, float lr, ThreadPool* pool = nullptr, float grad_scale = 1.0f,
             bool zero_grads = false);
 
   size_t size() const { return m_.size(); }
@@ -49,7 +51,6 @@ class Adam {
   AdamConfig config_;
   Buffer<float> m_, v_;
   int64_t step_ = 0;
-  std::unique_ptr<ThreadPool> pool_;
 };
 
 // ------------------------------- clipping -----------------------------------

@@ -15,12 +15,13 @@ namespace colonsim::rl {
 // torch.nn.utils.clip_grad_norm_) and takes one Adam step. The clip factor is
 // applied inside Adam's pass over the parameters, and that pass also clears
 // the gradient, so the gradient is zero again for the next call: zero it once
-// (net->ZeroGrads()) before the first. Returns the norm before clipping.
+// (net->ZeroGrads()) before the first. Adam runs on the net's pool. Returns
+// the norm before clipping.
 inline float BackwardAndStep(nn::Net* net, nn::Adam* adam, const float* dlogits, const float* dvalues,
                              float learning_rate, float max_grad_norm) {
   net->TrainBackward(dlogits, dvalues);
   const float norm = nn::GradNorm(net->grads(), net->buffer_size());
-  adam->Step(net->params(), net->grads(), learning_rate, net->num_threads(), nn::ClipScale(norm, max_grad_norm),
+  adam->Step(net->params(), net->grads(), learning_rate, net->pool(), nn::ClipScale(norm, max_grad_norm),
              /*zero_grads=*/true);
   return norm;
 }

@@ -18,7 +18,7 @@ enum class Schedule { kConstant, kLinear };
 struct PpoConfig {
   // ------------------------------- collection --------------------------------
   int num_envs = 4;              // envs stepped together (ours: 2 per core)
-  int env_threads = 2;           // worker threads of the vectorised env (ours: one per core)
+  int threads = 2;               // threads of the one pool that steps the envs and runs the network and Adam (ours: one per core)
   int time_horizon = 64;         // steps per env per update = the sequence cut (ML-Agents time_horizon)
   // --------------------------------- update ----------------------------------
   int sequence_length = 64;      // LSTM backward-through-time window (ML-Agents default)
@@ -38,7 +38,6 @@ struct PpoConfig {
   // ------------------------------ run control --------------------------------
   int64_t checkpoint_every_steps = 100000;  // env steps between checkpoints (ours)
   int64_t keep_checkpoint_every_steps = 0;  // also keep the first checkpoint past each multiple; 0: latest only (ours)
-  int learner_threads = 2;       // threads of the network's forward/backward (ours)
   uint64_t seed = 1;             // run seed (ours)
 
   int buffer_size() const { return num_envs * time_horizon; }

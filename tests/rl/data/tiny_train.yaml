@@ -2,13 +2,12 @@
 # test): 2 envs at 64 px, 200-step episodes, a checkpoint every 512 steps.
 ppo:
   num_envs: 2                   # (test)
-  env_threads: 2                # (test)
+  threads: 2                    # (test: the two-thread pool must be reproducible too)
   time_horizon: 64              # steps per env per update (test)
   sequence_length: 16           # (test)
   minibatch_size: 32            # (test)
   epochs: 2                     # (test)
   checkpoint_every_steps: 512   # env steps (test)
-  learner_threads: 2            # (test: the two-thread learner must be reproducible too)
 net:
   input_size: 64                # px (test)
 env:

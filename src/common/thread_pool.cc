@@ -1,8 +1,10 @@
-#include "colonsim/nn/thread_pool.h"
+#include "colonsim/common/thread_pool.h"
 
 #include <immintrin.h>
 
-namespace colonsim::nn {
+#include <utility>
+
+namespace colonsim {
 
 void SpinThenWait(const std::atomic<uint32_t>& a, uint32_t old) {
   for (int i = 0; i < 4000; ++i) {  // ~10-20 us
@@ -43,20 +45,58 @@ void ThreadPool::Work(int t) {
   }
 }
 
-void ThreadPool::RunRaw(void (*call)(void*, int), void* fn) {
-  if (n_ == 1) {
-    call(fn, 0);
-    return;
-  }
+void ThreadPool::Open(CallFn call, void* fn) {
   call_ = call, fn_ = fn;
   finished_.store(0);
   const uint32_t gen = generation_.load() + 1;
   state_.store(uint64_t(gen) << 32 | kOpen);
   generation_.store(gen);
   generation_.notify_all();
-  call(fn, 0);
-  const uint32_t joined = uint32_t(state_.fetch_and(~kOpen) & (kOpen - 1));  // close the job
+}
+
+void ThreadPool::WaitFinished(uint32_t joined) {
   for (uint32_t f = finished_.load(); f < joined; f = finished_.load()) SpinThenWait(finished_, f);
 }
 
-}  // namespace colonsim::nn
+void ThreadPool::RunRaw(CallFn call, void* fn) {
+  if (n_ == 1) {
+    call(fn, 0);
+    return;
+  }
+  Open(call, fn);
+  call(fn, 0);
+  const uint32_t joined = uint32_t(state_.fetch_and(~kOpen) & (kOpen - 1));  // close the job
+  WaitFinished(joined);
+}
+
+void ThreadPool::CallCatching(void* pool, int t) {
+  auto* self = static_cast<ThreadPool*>(pool);
+  try {
+    self->each_call_(self->each_fn_, t);
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(self->error_mu_);
+    if (!self->error_) self->error_ = std::current_exception();
+  }
+}
+
+void ThreadPool::RunOnEachRaw(CallFn call, void* fn) {
+  if (n_ == 1) {
+    call(fn, 0);
+    return;
+  }
+  each_call_ = call, each_fn_ = fn;
+  Open(&CallCatching, this);
+  CallCatching(this, 0);
+  // the job stays open until every worker has joined: each wakes for it,
+  // since no later job can start before this one returns
+  WaitFinished(uint32_t(n_ - 1));
+  state_.fetch_and(~kOpen);
+  std::exception_ptr error;
+  {
+    std::lock_guard<std::mutex> lock(error_mu_);
+    error = std::exchange(error_, nullptr);
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+}  // namespace colonsim
