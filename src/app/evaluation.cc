@@ -104,9 +104,11 @@ metrics::StepRecord Record(const env::ColonEnv& env, const env::Action& a, doubl
   return s;
 }
 
-// the independent containment check: brute-force ray parity over every
-// triangle of the deformed wall for the capsule's centre, its front cap's
-// centre and the camera
+// the independent containment check, by brute force over every triangle of
+// the deformed wall: the capsule's centre, its front cap's centre and the
+// camera each enclosed by it (winding number, so a place where the pushed wall
+// has folded through another part of itself still counts as enclosed, which
+// ray parity would call outside)
 bool OutsideWall(const env::ColonEnv& env) {
   const auto& mesh = env.model().mesh;
   const auto& surface = env.world().surface_vertices_mm();
@@ -114,7 +116,7 @@ bool OutsideWall(const env::ColonEnv& env) {
   const double length = env.config().physics.capsule.length_mm;
   const double radius = 0.5 * env.config().physics.capsule.diameter_mm;
   for (const double back_mm : {0.5 * length, radius, 0.0})
-    if (!geometry::InsideSurface(mesh, surface, tip.position_mm - back_mm * tip.Forward())) return true;
+    if (std::abs(geometry::WindingNumber(mesh, surface, tip.position_mm - back_mm * tip.Forward())) < 0.5) return true;
   return false;
 }
 

@@ -75,6 +75,22 @@ bool InsideSurface(const Mesh& mesh, const std::vector<Eigen::Vector3f>& vertice
   return votes >= 2;
 }
 
+double WindingNumber(const Mesh& mesh, const std::vector<Eigen::Vector3f>& vertices, const Eigen::Vector3d& p) {
+  // each triangle's solid angle, Van Oosterom and Strackee's formula:
+  // tan(omega / 2) = a . (b x c) / (|a||b||c| + (a.b)|c| + (a.c)|b| + (b.c)|a|)
+  double total = 0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = vertices[t[0]].cast<double>() - p;
+    const Eigen::Vector3d b = vertices[t[1]].cast<double>() - p;
+    const Eigen::Vector3d c = vertices[t[2]].cast<double>() - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double num = a.dot(b.cross(c));
+    const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+    total += 2.0 * std::atan2(num, den);
+  }
+  return total / (4.0 * M_PI);
+}
+
 ColonStats ComputeStats(const ColonModel& model) {
   ColonStats s;
   s.centerline_mm = model.centerline.length_mm();

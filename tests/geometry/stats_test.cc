@@ -38,5 +38,35 @@ TEST(StatsTest, ClosedDetectsBoundaryEdges) {
   EXPECT_FALSE(IsClosed(tetra));
 }
 
+// a unit cube's 12 triangles, faces outward, shifted by `o`
+void AddCube(Mesh* m, const Eigen::Vector3f& o) {
+  const int base = static_cast<int>(m->vertices_mm.size());
+  for (int i = 0; i < 8; ++i) m->vertices_mm.push_back(o + Eigen::Vector3f(i & 1, (i >> 1) & 1, (i >> 2) & 1));
+  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& f : q) {
+    m->triangles.emplace_back(base + f[0], base + f[1], base + f[2]);
+    m->triangles.emplace_back(base + f[0], base + f[2], base + f[3]);
+  }
+}
+
+TEST(StatsTest, WindingNumberCountsHowOftenAPointIsEnclosed) {
+  Mesh m;
+  AddCube(&m, {0, 0, 0});
+  EXPECT_NEAR(WindingNumber(m, m.vertices_mm, {0.5, 0.5, 0.5}), 1.0, 1e-9);
+  EXPECT_NEAR(WindingNumber(m, m.vertices_mm, {0.9, 0.1, 0.7}), 1.0, 1e-9);
+  EXPECT_NEAR(WindingNumber(m, m.vertices_mm, {1.5, 0.5, 0.5}), 0.0, 1e-9);
+  EXPECT_NEAR(WindingNumber(m, m.vertices_mm, {-3, 7, 2}), 0.0, 1e-9);
+  // a wall folded through another part of itself: two overlapping closed
+  // sheets enclose their overlap twice; parity calls it outside
+  AddCube(&m, {0.5f, 0.25f, 0.25f});
+  const Eigen::Vector3d overlap(0.75, 0.5, 0.5);
+  EXPECT_NEAR(WindingNumber(m, m.vertices_mm, overlap), 2.0, 1e-9);
+  EXPECT_FALSE(InsideSurface(m, m.vertices_mm, overlap));
+  EXPECT_NEAR(WindingNumber(m, m.vertices_mm, {0.2, 0.5, 0.5}), 1.0, 1e-9);
+  // faces turned inward flip the sign
+  for (auto& t : m.triangles) std::swap(t[1], t[2]);
+  EXPECT_NEAR(WindingNumber(m, m.vertices_mm, {0.2, 0.5, 0.5}), -1.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace colonsim::geometry

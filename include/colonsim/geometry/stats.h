@@ -30,6 +30,13 @@ bool IsClosed(const Mesh& mesh);
 // three skewed directions, majority vote (robust to a ray grazing an edge)
 bool InsideSurface(const Mesh& mesh, const std::vector<Eigen::Vector3f>& vertices, const Eigen::Vector3d& p);
 
+// the generalised winding number of `mesh`'s triangles over `vertices` about
+// `p`: the sum of their signed solid angles / 4 pi. +-1 inside a closed
+// surface, 0 outside, +-2 where a deformed wall has folded through another
+// part of itself (parity calls such a place outside; it is still enclosed).
+// The sign follows the faces' orientation.
+double WindingNumber(const Mesh& mesh, const std::vector<Eigen::Vector3f>& vertices, const Eigen::Vector3d& p);
+
 }  // namespace colonsim::geometry
 
 #endif  // COLONSIM_GEOMETRY_STATS_H_
