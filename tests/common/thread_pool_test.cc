@@ -13,27 +13,12 @@
 #include <thread>
 #include <vector>
 
+#include "busy_thread.h"
+
 namespace colonsim {
 namespace {
 
-// Spins on a core for its lifetime, so workers often wake after the caller
-// is done: the case a loaded machine makes common.
-class BusyThread {
- public:
-  BusyThread()
-      : thread_([this] {
-          for (uint64_t k = 0; !stop_.load(std::memory_order_relaxed); ++k)
-            if (k % 4096 == 0) std::this_thread::yield();
-        }) {}
-  ~BusyThread() {
-    stop_ = true;
-    thread_.join();
-  }
-
- private:
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
+using test::BusyThread;
 
 void SpinAFewMicroseconds() {
   std::atomic<int> spin{0};

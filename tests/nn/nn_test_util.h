@@ -12,29 +12,12 @@
 #include <thread>
 #include <vector>
 
+#include "../common/busy_thread.h"
 #include "colonsim/nn/net.h"
 
 namespace colonsim::nn::test {
 
-// ------------------------------- busy core ----------------------------------
-// Spins on a core for its lifetime, so the pool's worker often wakes after the
-// caller is done: the case a loaded machine makes common.
-class BusyThread {
- public:
-  BusyThread()
-      : thread_([this] {
-          for (uint64_t k = 0; !stop_.load(std::memory_order_relaxed); ++k)
-            if (k % 4096 == 0) std::this_thread::yield();
-        }) {}
-  ~BusyThread() {
-    stop_ = true;
-    thread_.join();
-  }
-
- private:
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
+using colonsim::test::BusyThread;
 
 // ------------------------------ random batch --------------------------------
 // Owns the arrays a SeqBatch points to.
