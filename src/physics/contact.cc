@@ -271,7 +271,18 @@ void World::Impl::GatherContactCandidates(const Vector3d& center, const Vector3d
   }
 }
 
-void World::Impl::ResolveContacts(bool transfer) {
+void World::Impl::CorrectCapsulePose(const CapsuleState& before, const Vector3d& v_new, const Vector3d& w_new,
+                                     double h) {
+  const Vector3d dx = h * (v_new - before.velocity), dphi = h * (w_new - before.angular_velocity);
+  btTransform t = capsule->getCenterOfMassTransform();
+  t.setOrigin(t.getOrigin() + ToBt(dx));
+  const double angle = dphi.norm();
+  if (angle > 1e-12) t.setRotation(btQuaternion(ToBt(Vector3d(dphi / angle)), btScalar(angle)) * t.getRotation());
+  capsule->setCenterOfMassTransform(t);
+  capsule->setInterpolationWorldTransform(t);
+}
+
+void World::Impl::ResolveContacts(bool transfer, double substep_s) {
   // m_q holds the substep's start positions only while stepping
   const bool use_history = transfer;
   const CapsuleState s = ReadCapsule();
@@ -314,6 +325,12 @@ void World::Impl::ResolveContacts(bool transfer) {
     if (!moved) break;
   }
   if (transfer) {
+    // Bullet moved the capsule with its velocity before the contacts; it
+    // moves with the one after them, as if the impulses had come first.
+    // Otherwise a motion the wall stops still takes place every substep, the
+    // drive (seeing the capsule lag) winds up, and the capsule pries the
+    // wall open and turns on by itself in narrow bends.
+    CorrectCapsulePose(s, cm.v, cm.w, substep_s);
     capsule->setLinearVelocity(ToBt(cm.v));
     capsule->setAngularVelocity(ToBt(cm.w));
   }

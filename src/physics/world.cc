@@ -418,7 +418,7 @@ void World::Step(const TipCommand& cmd, double dt_s) {
     w.ApplyDrive(cmd, h);
     w.ApplyRestSprings(h);
     w.world->stepSimulation(static_cast<btScalar>(h), 0);
-    w.ResolveContacts(true);
+    w.ResolveContacts(true, h);
   }
   w.SyncFromPatch();
   // safety clamp of runaway nodes

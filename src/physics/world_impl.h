@@ -59,8 +59,13 @@ struct World::Impl {
   // implicit rest spring-dampers of the dynamic nodes, as velocity changes
   void ApplyRestSprings(double h);
   // pushes dynamic nodes out of the capsule and hands their momentum change to
-  // it; `transfer` false only moves nodes (placement)
-  void ResolveContacts(bool transfer);
+  // it; `transfer` false only moves nodes (placement). After a substep of
+  // `substep_s` (transfer true), the capsule's pose moves on with the velocity
+  // the impulses left, as if they had acted before the substep integrated it
+  void ResolveContacts(bool transfer, double substep_s = 0);
+  // the capsule's pose advanced by (v_new - v_old) h and (w_new - w_old) h
+  void CorrectCapsulePose(const CapsuleState& before, const Eigen::Vector3d& v_new,
+                          const Eigen::Vector3d& w_new, double h);
   // the patch triangles near the capsule (axis through `center` along `u`)
   // into contact_candidates
   void GatherContactCandidates(const Eigen::Vector3d& center, const Eigen::Vector3d& u);

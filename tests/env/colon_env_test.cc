@@ -1,8 +1,8 @@
 #include "colonsim/env/colon_env.h"
 
 #include <gtest/gtest.h>
+#include <cmath>
 #include <cstdio>
-#include <fstream>
 
 #include "colonsim/common/config.h"
 #include "colonsim/env/env_config.h"
@@ -166,35 +166,33 @@ TEST(ColonEnvTest, HorizonEndsTheEpisode) {
 namespace colonsim::env {
 namespace {
 
-// a recorded DVC episode through C1's hepatic flexure, replayed action by
-// action: before the contact bounds a light wall corner of a pierced
-// triangle was flung 60 mm across the lumen (a failure, far from the tip)
-TEST(ColonEnvTest, ReplayThroughC1FlexureKeepsTheWallOnTheCapsule) {
-  std::ifstream in(std::string(COLONSIM_ROOT) + "/tests/env/data/c1_flexure_actions.csv");
-  ASSERT_TRUE(in) << "tests/env/data/c1_flexure_actions.csv";
-  std::vector<Action> actions;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    Action a;
-    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf", &a.pitch, &a.yaw, &a.roll), 3) << line;
-    actions.push_back(a);
-  }
-  ASSERT_GT(actions.size(), 2000u);
+// steered at the centreline 30 mm ahead through C1's hepatic flexure (about
+// 70% of the way): a displaced wall node is where the capsule pushes it, never
+// a light wall corner of a pierced triangle flung across the lumen
+TEST(ColonEnvTest, DrivingThroughC1FlexureKeepsTheWallOnTheCapsule) {
   const auto model = std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon("C1"));
-  ColonEnv env(model, FromConfig(Config::LoadFile(std::string(COLONSIM_ROOT) + "/configs/env.yaml")));
+  EnvConfig config = FromConfig(Config::LoadFile(std::string(COLONSIM_ROOT) + "/configs/env.yaml"));
+  config.insertion_needs_lumen = false;
+  ColonEnv env(model, config);
   env.Reset(1444542420791709261ull);
+  const auto& cl = model->centerline;
   double worst_far_mm = 0;
-  for (const Action& a : actions) {
+  while (env.info().progress < 0.75) {
+    const geometry::Pose tip = env.info().tip;
+    const Eigen::Vector3d d = cl.PointAt(std::min(env.info().arc_mm + 30, cl.length_mm())) - tip.position_mm;
+    const double ex = std::atan2(d.dot(tip.Right()), d.dot(tip.Forward()));
+    const double ey = std::atan2(d.dot(tip.Down()), d.dot(tip.Forward()));
+    Action a;
+    a.yaw = ex > 0.05 ? 1 : ex < -0.05 ? -1 : 0;
+    a.pitch = ey > 0.05 ? 1 : ey < -0.05 ? -1 : 0;
     const StepResult r = env.Step(a);
     const auto& wall = env.info().wall;
-    // a displaced node is where the capsule pushes it, not across the lumen
     if (wall.max_displacement_mm > 10)
       worst_far_mm = std::max(worst_far_mm, (wall.max_at_mm - env.info().tip.position_mm).norm());
-    ASSERT_NE(r.end, EndReason::kFailure) << "step " << env.info().step;
-    if (r.done) break;
+    ASSERT_FALSE(r.done) << EndReasonName(r.end) << " at step " << env.info().step << ", progress "
+                         << env.info().progress;
   }
   EXPECT_LT(worst_far_mm, 50);
-  EXPECT_GT(env.info().progress, 0.69);  // where the flexure flung it
 }
 
 }  // namespace

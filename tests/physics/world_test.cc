@@ -36,16 +36,16 @@ struct PushResult {
   double final_mm = 0;
 };
 
-// pushes into the wall at 20 mm/s with the given force bound for
+// pushes into the wall at `speed_mm_s` with the given force bound for
 // `push_steps`, then lets go for `rest_steps`
 PushResult PushIntoWall(const geometry::ColonModel& tube, double force_n, int push_steps = 120,
-                        int rest_steps = 0) {
+                        int rest_steps = 0, double speed_mm_s = 20) {
   WorldConfig c;
   c.drive.max_force_n = force_n;
   World w(tube, c);
   w.Reset(FacingWall());
   TipCommand push;
-  push.insertion_mm_s = 20;
+  push.insertion_mm_s = speed_mm_s;
   PushResult r;
   for (int i = 0; i < push_steps + rest_steps; ++i) {
     w.Step(i < push_steps ? push : TipCommand{}, kDt);
@@ -62,23 +62,25 @@ TEST(WorldTest, PushingHarderDisplacesTheWallMore) {
   const WorldConfig defaults;
   const double bound = defaults.drive.max_force_n;
   const PushResult quarter = PushIntoWall(tube, bound / 4);
-  const PushResult half = PushIntoWall(tube, bound / 2);
+  const PushResult full = PushIntoWall(tube, bound);
   EXPECT_GT(quarter.peak_mm, 3.0);
-  EXPECT_GT(half.peak_mm, quarter.peak_mm + 3.0);
-  // half the bound stays clearly below a perforation
-  EXPECT_LT(half.peak_mm, defaults.guard.perforation_mm - 5.0);
-  EXPECT_EQ(half.perforations, 0);
-  EXPECT_EQ(half.recoveries, 0);
+  EXPECT_GT(full.peak_mm, quarter.peak_mm + 2.0);
+  // the wall pushes back: the bound, pushed straight in, stays clearly below
+  // a perforation (the capsule slides off the dent it makes)
+  EXPECT_LT(full.peak_mm, defaults.guard.perforation_mm - 10.0);
+  EXPECT_EQ(full.perforations, 0);
+  EXPECT_EQ(full.recoveries, 0);
 }
 
-TEST(WorldTest, PushingAtTheBoundPerforatesOnce) {
+TEST(WorldTest, RammingPastTheBoundPerforatesOnce) {
   const geometry::ColonModel tube = testing::StraightTube(400, 25);
   const WorldConfig defaults;
-  // the wall passes 30 mm about 0.9 s into the push; push 0.6 s more, let go
-  const PushResult full = PushIntoWall(tube, defaults.drive.max_force_n, 45, 60);
-  EXPECT_GT(full.peak_mm, defaults.guard.perforation_mm);
-  EXPECT_EQ(full.perforations, 1);
-  EXPECT_LT(full.final_mm, 1.0);
+  // five times the bound at 100 mm/s for 1.5 s, then let go: one event, and
+  // the wall is back at rest
+  const PushResult ram = PushIntoWall(tube, 5 * defaults.drive.max_force_n, 45, 60, 100);
+  EXPECT_GT(ram.peak_mm, defaults.guard.perforation_mm);
+  EXPECT_EQ(ram.perforations, 1);
+  EXPECT_LT(ram.final_mm, 1.0);
 }
 
 // a hairpin: two parallel legs 50 mm apart, their walls 10 mm apart
@@ -115,7 +117,7 @@ TEST(WorldTest, PushingTowardsANeighbouringLoopNeverEntersIt) {
     ASSERT_TRUE(testing::InsideSurface(hairpin.mesh, w.surface_vertices_mm(), c)) << "step " << i;
   }
   // it got there: the walls were pushed (then it slid off along them)
-  EXPECT_GT(peak_mm, 10.0);
+  EXPECT_GT(peak_mm, 5.0);
 }
 
 TEST(WorldTest, AnEscapeAtSpeedThroughAThinWallIsUndoneAtOnce) {
@@ -206,6 +208,7 @@ geometry::ColonModel SharpBend() {
 struct BendRun {
   double furthest_arc_mm = 0;
   int perforations = 0;
+  double peak_mm = 0;
 };
 BendRun SteerThroughBend(const WorldConfig& config) {
   const geometry::ColonModel tube = SharpBend();
@@ -226,6 +229,7 @@ BendRun SteerThroughBend(const WorldConfig& config) {
     c.yaw_rad_s = ex > dead ? rate : ex < -dead ? -rate : 0;
     c.pitch_rad_s = ey > dead ? -rate : ey < -dead ? rate : 0;  // view down = negative about x
     w.Step(c, kDt);
+    run.peak_mm = std::max(run.peak_mm, w.wall().max_displacement_mm);
   }
   run.perforations = w.wall().perforations;
   return run;
@@ -233,16 +237,17 @@ BendRun SteerThroughBend(const WorldConfig& config) {
 
 TEST(WorldTest, SteeredCapsuleSlidesRoundASharpBend) {
   // the default drive lets the wall slide the capsule sideways: it follows
-  // the bend without perforating
+  // the bend, barely denting the wall
   const BendRun soft = SteerThroughBend(WorldConfig{});
   EXPECT_GT(soft.furthest_arc_mm, 150 + 27 * 110 * M_PI / 180 + 50);
   EXPECT_EQ(soft.perforations, 0);
-  // a magnet that holds the capsule sideways as hard as along its axis pins
-  // it against the outer wall, which it then perforates
+  EXPECT_LT(soft.peak_mm, 3.0);
+  // a magnet that holds the capsule sideways as hard as along its axis
+  // presses it into the outer wall harder
   WorldConfig stiff;
   stiff.drive.lateral_hold = 1.0;
   const BendRun held = SteerThroughBend(stiff);
-  EXPECT_GT(held.perforations, 0);
+  EXPECT_GT(held.peak_mm, 2 * soft.peak_mm);
 }
 
 // a deterministic pseudo-random command sequence (no global RNG)
