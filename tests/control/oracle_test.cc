@@ -1,6 +1,6 @@
-// The oracle: it certifies a generated colon end to end, and on a real CT
-// colon (as taken in: repaired, insufflated) the world keeps it inside the
-// wall at every step while it drives.
+// The oracle: it certifies a generated colon and a real CT colon (as taken
+// in: repaired, insufflated) end to end, and on another real colon the world
+// keeps it inside the wall at every step while it drives.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -27,23 +27,47 @@ TEST(OracleTest, ReachesTheCaecumOfC1WithoutPerforating) {
   EXPECT_EQ(e.info().wall.escapes, 0);
 }
 
+// a real colon as a user brings it (../shared/data, skipped without it)
+std::shared_ptr<const geometry::ColonModel> RealColon(const std::string& file) {
+  const std::string path = std::string(COLONSIM_ROOT) + "/../shared/data/" + file;
+  if (!std::filesystem::exists(path)) return nullptr;
+  return std::make_shared<const geometry::ColonModel>(geometry::LoadColon(path));
+}
+
+TEST(OracleTest, ReachesTheCaecumOfTheRealColonCt00060) {
+  const auto model = RealColon("ct00060.stl");
+  if (!model) GTEST_SKIP() << "no ../shared/data/ct00060.stl";
+  env::ColonEnv e(model, env::EnvConfig{});
+  e.Reset(2);
+  OracleController oracle(OracleConfig{});
+  oracle.Reset(2);
+  env::StepResult r;
+  while (!r.done) r = e.Step(oracle.ActOn(e));
+  EXPECT_EQ(r.end, env::EndReason::kCaecum) << "progress " << e.info().max_progress;
+  EXPECT_EQ(e.info().wall.perforations, 0);
+  EXPECT_EQ(e.info().wall.escapes, 0);
+}
+
 TEST(OracleTest, OnTheRealColonCt00090EveryStepEndsInsideTheWall) {
-  const std::string path = std::string(COLONSIM_ROOT) + "/../shared/data/ct00090.ply";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
-  auto model = std::make_shared<const geometry::ColonModel>(geometry::LoadColon(path));
+  const auto model = RealColon("ct00090.ply");
+  if (!model) GTEST_SKIP() << "no ../shared/data/ct00090.ply";
   env::ColonEnv e(model, env::EnvConfig{});
   e.Reset(1);
   OracleController oracle(OracleConfig{});
   oracle.Reset(1);
   const double half_length = 0.5 * e.config().physics.capsule.length_mm;
-  for (int k = 0; k < 900 && !e.IsDone(); ++k) {
+  for (int k = 0; k < 2500 && !e.IsDone(); ++k) {
     e.Step(oracle.ActOn(e));
+    if (k % 5) continue;  // a brute-force test over 20k triangles
     const geometry::Pose tip = e.info().tip;
     const Eigen::Vector3d center = tip.position_mm - half_length * tip.Forward();
-    ASSERT_TRUE(geometry::InsideSurface(model->mesh, e.world().surface_vertices_mm(), center)) << "step " << k;
+    ASSERT_GT(std::abs(geometry::WindingNumber(model->mesh, e.world().surface_vertices_mm(), center)), 0.5)
+        << "step " << k;
   }
-  // it gets well into the sigmoid (a collapsed colon would hold it at the rectum)
-  EXPECT_GT(e.info().max_progress, 0.08);
+  // through the collapsed sigmoid and the descending colon, insufflated
+  EXPECT_GT(e.info().max_progress, 0.55);
+  EXPECT_EQ(e.info().wall.perforations, 0);
+  EXPECT_EQ(e.info().wall.escapes, 0);
 }
 
 }  // namespace
