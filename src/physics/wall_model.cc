@@ -15,12 +15,21 @@ bool IsAnchoredSegment(const std::string& name) {
          name == "hepatic_flexure" || name == "ascending";
 }
 
+// a flexure landmark marks the bend; this far past it the colon runs on as
+// its next part whether or not the landmarks name it: the mobile transverse
+// colon after the splenic flexure, the anchored ascending colon after the
+// hepatic (mm; the generated colons' flexures span 60 mm, and CT landmark
+// files such as ../shared/data's name no transverse colon)
+constexpr double kFlexureMm = 60;
+
 // 1 inside anchored landmark segments, 0 elsewhere
 double AnchorIndicator(const geometry::ColonModel& model, double arc_mm) {
   const auto& marks = model.landmarks;
   double value = 0;
   for (size_t i = 0; i < marks.size(); ++i) {
-    if (marks[i].arc_mm <= arc_mm) value = IsAnchoredSegment(marks[i].name) ? 1.0 : 0.0;
+    if (marks[i].arc_mm > arc_mm) continue;
+    value = IsAnchoredSegment(marks[i].name) ? 1.0 : 0.0;
+    if (marks[i].name == "splenic_flexure" && arc_mm - marks[i].arc_mm > kFlexureMm) value = 0.0;
   }
   return value;
 }

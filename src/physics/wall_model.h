@@ -63,8 +63,9 @@ struct WallModel {
 };
 
 // how strongly a segment is anchored at arc s: 0 mobile .. 1 anchored (rectum,
-// descending, splenic flexure, hepatic flexure, ascending), blended linearly
-// over `blend_mm`; models without landmarks are mobile everywhere
+// descending, splenic flexure, hepatic flexure, ascending; past its first
+// 60 mm a splenic flexure segment is the mobile transverse colon), blended
+// linearly over `blend_mm`; models without landmarks are mobile everywhere
 double AnchorWeight(const geometry::ColonModel& model, double arc_mm, double blend_mm);
 
 // throws colonsim::Error if the model lacks per-vertex data (FinalizeColon)
