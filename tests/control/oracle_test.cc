@@ -13,13 +13,13 @@
 namespace colonsim::control {
 namespace {
 
-TEST(OracleTest, ReachesTheCaecumOfC1WithoutPerforating) {
-  auto model = std::make_shared<const geometry::ColonModel>(
-      geometry::GenerateColon(geometry::NamedColonParams(1), "C1"));
-  env::ColonEnv e(model, env::EnvConfig{});
-  e.Reset(3);
+// the oracle's whole episode on `model` from `seed`: it ends in the caecum
+// with no perforation and no escape
+void ExpectCaecumCleanly(std::shared_ptr<const geometry::ColonModel> model, uint64_t seed) {
+  env::ColonEnv e(std::move(model), env::EnvConfig{});
+  e.Reset(seed);
   OracleController oracle(OracleConfig{});
-  oracle.Reset(3);
+  oracle.Reset(seed);
   env::StepResult r;
   while (!r.done) r = e.Step(oracle.ActOn(e));
   EXPECT_EQ(r.end, env::EndReason::kCaecum) << "progress " << e.info().max_progress;
@@ -34,18 +34,16 @@ std::shared_ptr<const geometry::ColonModel> RealColon(const std::string& file) {
   return std::make_shared<const geometry::ColonModel>(geometry::LoadColon(path));
 }
 
+TEST(OracleTest, ReachesTheCaecumOfC1WithoutPerforating) {
+  ExpectCaecumCleanly(std::make_shared<const geometry::ColonModel>(
+                          geometry::GenerateColon(geometry::NamedColonParams(1), "C1")),
+                      3);
+}
+
 TEST(OracleTest, ReachesTheCaecumOfTheRealColonCt00060) {
   const auto model = RealColon("ct00060.stl");
   if (!model) GTEST_SKIP() << "no ../shared/data/ct00060.stl";
-  env::ColonEnv e(model, env::EnvConfig{});
-  e.Reset(2);
-  OracleController oracle(OracleConfig{});
-  oracle.Reset(2);
-  env::StepResult r;
-  while (!r.done) r = e.Step(oracle.ActOn(e));
-  EXPECT_EQ(r.end, env::EndReason::kCaecum) << "progress " << e.info().max_progress;
-  EXPECT_EQ(e.info().wall.perforations, 0);
-  EXPECT_EQ(e.info().wall.escapes, 0);
+  ExpectCaecumCleanly(model, 2);
 }
 
 TEST(OracleTest, OnTheRealColonCt00090EveryStepEndsInsideTheWall) {

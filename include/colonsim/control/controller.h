@@ -70,7 +70,7 @@ class RandomController : public Controller {
 //------------------------------------ oracle -----------------------------------
 
 struct OracleConfig {
-  double lookahead_mm = 10;  // steers at the centreline this far ahead of the tip; further, round a CT colon's hairpins it turns the capsule across the lumen into the wall (ours)
+  double lookahead_mm = 10;  // steers at the centreline this far ahead of the tip (ours)
   double deadband_deg = 3;   // leaves smaller angles alone (ours)
   double insert_cone_deg = 90;  // inserts while the centreline ahead is this close to the view axis; 90: whenever it lies in front, so the wall guides the capsule round a bend instead of the capsule turning on the spot (ours)
   bool operator==(const OracleConfig&) const = default;
