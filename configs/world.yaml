@@ -11,7 +11,7 @@ drive:
   max_torque_n_mm: 20.0          # N mm, bound on the steering torque (ours)
   lead_relax_s: 0.3              # s, the magnet's lead decays at zero command: it stops pushing (ours)
   position_bandwidth_rad_s: 150  # rad/s, magnet pull in position, stiffness m w^2 (ours)
-  lateral_hold: 0.2              # -, fraction of that pull sideways; 1 held the capsule against the wall of a bend until it perforated, 0.2 lets the wall slide it round (ours; oracle reaches the caecum of C0-C3)
+  lateral_hold: 0.2              # -, fraction of that pull sideways; 0.2 lets the wall slide the capsule round a bend, 1 presses it into the outer wall about 4x deeper (ours)
   rotation_bandwidth_rad_s: 150  # rad/s, magnet pull in orientation, stiffness I w^2 (ours)
 wall:
   support_pa_per_mm: 110         # Pa/mm, rest-shape spring of mobile segments (ours)
