@@ -7,20 +7,12 @@
 #include <string>
 
 #include "colonsim/common/error.h"
+#include "error_of.h"
 
 namespace colonsim {
 namespace {
 
-// the message of the Error `f` throws ("" if none)
-template <class F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ErrorOf;
 
 TEST(ConfigTest, Int64ReadsExactIntegers) {
   const Config c = Config::LoadString("big: 9007199254740993\nneg: -5\n", "t.yaml");

@@ -5,20 +5,12 @@
 #include <cmath>
 
 #include "colonsim/common/error.h"
+#include "error_of.h"
 
 namespace colonsim {
 namespace {
 
-// the message of the Error that f throws
-template <class F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::ErrorOf;
 
 CsvFile Parse(const std::string& text) { return CsvFile::Parse(text, "run/t.csv", "trajectory", "re-run eval"); }
 

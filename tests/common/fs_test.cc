@@ -9,11 +9,13 @@
 #include <fstream>
 
 #include "colonsim/common/error.h"
+#include "error_of.h"
 
 namespace colonsim {
 namespace {
 
 namespace fs = std::filesystem;
+using colonsim::test::ErrorOf;
 
 class FsTest : public ::testing::Test {
  protected:
@@ -35,15 +37,6 @@ class FsTest : public ::testing::Test {
     for (const auto& e : fs::directory_iterator(dir_)) out.push_back(e.path().filename().string());
     std::sort(out.begin(), out.end());
     return out;
-  }
-  template <class F>
-  static std::string ErrorOf(F f) {
-    try {
-      f();
-    } catch (const Error& e) {
-      return e.what();
-    }
-    return "(no error)";
   }
   fs::path dir_;
 };

@@ -6,12 +6,14 @@
 #include <fstream>
 
 #include "colonsim/common/error.h"
+#include "../common/error_of.h"
 #include "colonsim/geometry/generator.h"
 #include "colonsim/geometry/stats.h"
 
 namespace colonsim::geometry {
 namespace {
 namespace fs = std::filesystem;
+using colonsim::test::ErrorOf;
 
 class IoTest : public ::testing::Test {
  protected:
@@ -22,16 +24,6 @@ class IoTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
   void Write(const std::string& name, const std::string& text) const { std::ofstream(Path(name)) << text; }
-  // the message of the Error that f throws
-  template <class F>
-  std::string ErrorOf(F f) {
-    try {
-      f();
-    } catch (const colonsim::Error& e) {
-      return e.what();
-    }
-    return "";
-  }
   fs::path dir_;
 };
 
