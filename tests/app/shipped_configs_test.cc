@@ -103,6 +103,18 @@ rl::Stage NamedStage(const std::string& colon, int64_t steps) {
   return s;
 }
 
+// a stage of 32 generated colons from seed 1000 in the complexity range [lo, hi]
+rl::Stage GeneratedStage(double complexity_lo, double complexity_hi, int64_t steps) {
+  rl::Stage s;
+  s.name = "generated";
+  s.generated = 32;
+  s.generated_seed0 = 1000;
+  s.complexity_lo = complexity_lo;
+  s.complexity_hi = complexity_hi;
+  s.steps = steps;
+  return s;
+}
+
 // the curricula's training aids (ours): random starts, an end on turning
 // back, a reward for progress
 env::EnvConfig ProgressEnv() {
@@ -144,14 +156,7 @@ TEST(ShippedConfigsTest, DvcC0C1Yaml) {
       continue;
     }
     ASSERT_EQ(t.stages.size(), 3u);
-    rl::Stage generated;
-    generated.name = "generated";
-    generated.generated = 32;
-    generated.generated_seed0 = 1000;
-    generated.complexity_lo = 0.3;
-    generated.complexity_hi = 1.2;
-    generated.steps = 500000;
-    EXPECT_TRUE(t.stages[2] == generated);
+    EXPECT_TRUE(t.stages[2] == GeneratedStage(0.3, 1.2, 500000));
   }
 }
 
@@ -161,14 +166,7 @@ TEST(ShippedConfigsTest, DvcGeneratedYaml) {
   EXPECT_TRUE(t.ppo == rl::PpoConfig{});
   ExpectEnvEq(t.env, env::EnvConfig{});
   ASSERT_EQ(t.stages.size(), 1u);
-  rl::Stage generated;
-  generated.name = "generated";
-  generated.generated = 32;
-  generated.generated_seed0 = 1000;
-  generated.complexity_lo = 0.0;
-  generated.complexity_hi = 1.0;
-  generated.steps = 1500000;
-  EXPECT_TRUE(t.stages[0] == generated);
+  EXPECT_TRUE(t.stages[0] == GeneratedStage(0.0, 1.0, 1500000));
 }
 
 // seeds and step counts are integers: a fraction or an exponent is refused,
