@@ -66,6 +66,14 @@ bool BuildLumenProfile(const Centerline& c, const std::vector<Landmark>& marks, 
 // `min_bend_mm`, until nowhere is; resampled at 1 mm
 std::vector<Eigen::Vector3d> RelaxTightBends(std::vector<Eigen::Vector3d> p, double min_bend_mm);
 
+// the path with its passes pushed apart wherever two stations more than
+// `exclusion_mm` apart along it (as BuildLumenProfile pairs them) are closer
+// than `gap_mm`: position-based, each push spread over 24 mm of the path,
+// every 4 mm step kept at its length, the rectum's end fixed; the same arc
+// length stays at the same place along it; resampled at 1 mm
+std::vector<Eigen::Vector3d> SeparatePasses(const std::vector<Eigen::Vector3d>& path, double gap_mm,
+                                            double exclusion_mm);
+
 // moves each arc length in `arc_mm` (ascending, along `from`) to the arc of
 // `to` at the same place: the two paths walked together in 1 mm steps, each
 // station of `from` matched to the nearest of `to` within the next 30 mm

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "colonsim/common/error.h"
@@ -19,22 +20,22 @@ using Rng = std::mt19937_64;
 
 // a shape is kept when its acute bends reach the design's less one; not every
 // sharp corner turns past 90 deg within 40 mm, so draws place 0-2 corners
-// more than asked; a design whose flexures do not fit (passes too close)
-// lowers the bar by one every kDrawsPerBend failed draws
+// more than asked; a design whose flexures do not all fit takes, after
+// kBestOfDraws draws, the valid shape with the most acute bends so far
 constexpr int kMaxDraws = 200;
-constexpr int kDrawsPerBend = 15;
-int BendChange(int draw) { return draw % 3 - draw / kDrawsPerBend; }
+constexpr int kBestOfDraws = 24;
+int BendChange(int draw) { return draw % 3; }
 // fillet radius of a sharp flexure: tight enough to turn > 90 deg within 40
 // mm (40 / 22 rad = 104 deg), wide enough for a lumen of min_radius_mm inside
 // it (ours)
 constexpr double kAcuteFilletLoMm = 16.0, kAcuteFilletHiMm = 22.0;
 constexpr double kGentleFilletMm = 70.0;
-// zigzag corners at least this far apart along their chord: alternate legs
-// of a zigzag run side by side 2 x this apart, about two lumen radii
-constexpr double kMinSpacingMm = 22.0;
+// zigzag corners at least this far apart along their chord (alternate legs
+// that run closer side by side are pushed apart by SeparatePasses)
+constexpr double kMinSpacingMm = 15.0;
 // zigzag legs at least this long: CountAcuteBends merges sharp turns closer
 // than its 40 mm window, so shorter legs would not add bends
-constexpr double kMinLegMm = 70.0;
+constexpr double kMinLegMm = 55.0;
 // a zigzag corner swings at most this far to either side of its leg: a
 // redundant segment folds more, not wider, the longer it is (the abdomen is
 // about 25 cm deep and 30 cm across the sigmoid's and transverse's bays; ours)
@@ -74,10 +75,14 @@ static_assert(kSegments == internal::kLumenSegments);
 
 double Uniform(Rng& rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
 
-// the colon's length: collapsed (ordinary CT) with odds `collapsed_share`,
-// else insufflated (CT colonography); redrawn until inside the design range
+// the colon's length: with odds `coverage_share` evenly over the design
+// range (a family to train on covers the tails, where a test colon such as
+// ct00020, beyond Khashab's 90th percentile, may lie); else from the
+// populations, collapsed (ordinary CT) with odds `collapsed_share`, else
+// insufflated (CT colonography), redrawn until inside the design range
 double DrawLength(const RealisticParams& p, Rng& rng) {
   std::normal_distribution<double> n(0, 1);
+  if (Uniform(rng, 0, 1) < p.coverage_share) return Uniform(rng, p.length_lo_mm, p.length_hi_mm);
   const bool collapsed = Uniform(rng, 0, 1) < p.collapsed_share;
   const bool khashab = Uniform(rng, 0, 1) < 0.5;
   for (int k = 0; k < 100; ++k) {
@@ -414,6 +419,75 @@ bool Increasing(const std::vector<Landmark>& marks, double len) {
   return marks.back().arc_mm < len;
 }
 
+// a drawn path: its centreline, each layout corner's arc along it, the landmarks' corners
+struct Path {
+  Centerline centerline;
+  std::vector<double> corner_arc_mm;
+  LayoutMarks marks;
+};
+
+// the path of one draw: the layout filleted, kinked, its tight bends
+// relaxed, its passes pushed apart to a lumen of min_radius_mm + 5 mm each
+// and clearance_mm between them; laid out again with its length corrected
+// (secant steps on the correction) until within 2% of the design's, the
+// closest of six passes kept. `rng` ends where the draw's layout left it.
+Path TracePath(const Design& d, int draw, const RealisticParams& params, Rng& rng) {
+  const double min_bend_mm = (params.min_radius_mm + 2.0) / internal::kBendRadiusShare;
+  const double gap_mm = 2 * (params.min_radius_mm + 5.0) + params.clearance_mm;
+  // as BuildLumenProfile pairs stations: 1.2 pi times a 20 mm lumen radius
+  const double exclusion_mm = 1.2 * M_PI * 20.0;
+  const Rng start = rng;
+  Path best;
+  Rng best_rng = rng;
+  double best_short = std::numeric_limits<double>::infinity();
+  double correction_mm = 0, last_correction_mm = 0, last_short_mm = 0;
+  for (int pass = 0; pass < 6; ++pass) {
+    rng = start;
+    Path path;
+    const std::vector<Corner> layout = Layout(d, correction_mm, BendChange(draw), rng, &path.marks);
+    const Centerline smooth(internal::Resample(internal::FilletPath(layout, &path.corner_arc_mm), 1.0));
+    const Centerline relaxed(internal::RelaxTightBends(AddKinks(smooth, d), min_bend_mm));
+    // relaxing and separating change the path locally: each corner is found
+    // again where the relaxed path passes nearest it, and separating keeps arcs
+    internal::FollowArcs(smooth, relaxed, &path.corner_arc_mm);
+    const Centerline separated(internal::SeparatePasses(relaxed.points_mm(), gap_mm, exclusion_mm));
+    path.centerline = Centerline(internal::RelaxTightBends(separated.points_mm(), min_bend_mm));
+    internal::FollowArcs(separated, path.centerline, &path.corner_arc_mm);
+    const double short_mm = d.length_mm - path.centerline.length_mm();
+    if (std::abs(short_mm) < std::abs(best_short)) best_short = short_mm, best = path, best_rng = rng;
+    if (std::abs(short_mm) < 0.02 * d.length_mm) break;
+    // mm of path gained per mm of correction, from the last two passes (1 at first)
+    const double gain = pass == 0 ? 1.0
+                                  : std::clamp((last_short_mm - short_mm) / (correction_mm - last_correction_mm), 0.3, 3.0);
+    last_correction_mm = correction_mm, last_short_mm = short_mm;
+    correction_mm += short_mm / gain;
+  }
+  rng = best_rng;
+  return best;
+}
+
+// a valid shape of the colon: its path, landmarks, lumen and acute bends (-1: none yet)
+struct Candidate {
+  Path path;
+  std::vector<Landmark> marks;
+  internal::LumenProfile profile;
+  int acute_bends = -1;
+};
+
+// the colon of a candidate: the lumen swept along its centreline, its ends closed
+ColonModel Build(const Candidate& s, const RealisticParams& params, const std::string& name) {
+  const Centerline& cl = s.path.centerline;
+  ColonModel model;
+  model.name = name;
+  model.centerline = cl;
+  model.landmarks = s.marks;
+  const Vector3d last_normal = internal::SweepLumen(cl, s.profile, params.ring_step_mm, params.ring_vertices, &model.mesh);
+  const int rings = static_cast<int>(std::floor(cl.length_mm() / params.ring_step_mm)) + 1;
+  internal::CloseEnds(cl, rings, params.ring_vertices, s.profile.radius_mm.back(), last_normal, &model.mesh);
+  FinalizeColon(model);
+  return model;
+}
+
 }  // namespace
 
 ColonModel GenerateRealisticColon(const RealisticParams& params, const std::string& name) {
@@ -426,46 +500,21 @@ ColonModel GenerateRealisticColon(const RealisticParams& params, const std::stri
   // that fails is drawn again with the same design, so the accepted colons
   // keep the design's distribution
   const Design d = Draw(params, rng);
-  const double min_bend_mm = (params.min_radius_mm + 2.0) / internal::kBendRadiusShare;
+  Candidate best;
   for (int draw = 0; draw < kMaxDraws; ++draw) {
-    // the path once, then again from the same draws with its length corrected
-    const Rng shape_rng = rng;
-    double correction_mm = 0;
-    LayoutMarks lm;
-    std::vector<Corner> layout;
-    std::vector<double> corner_arc;
-    Centerline cl, smooth;
-    // relaxing keeps only part of the layout's length, so the shortfall is
-    // added in that proportion; within 2% of the design's length it stops
-    for (int pass = 0; pass < 4; ++pass) {
-      rng = shape_rng;
-      layout = Layout(d, correction_mm, BendChange(draw), rng, &lm);
-      smooth = Centerline(internal::Resample(internal::FilletPath(layout, &corner_arc), 1.0));
-      cl = Centerline(internal::RelaxTightBends(AddKinks(smooth, d), min_bend_mm));
-      const double short_mm = d.length_mm - cl.length_mm();
-      if (std::abs(short_mm) < 0.02 * d.length_mm) break;
-      correction_mm += short_mm * std::clamp(smooth.length_mm() / cl.length_mm(), 1.0, 2.0);
-    }
+    Candidate shape;
+    shape.path = TracePath(d, draw, params, rng);
+    const Centerline& cl = shape.path.centerline;
     const double len = cl.length_mm();
-    // relaxing shortens the tight places, not the rest: each corner is found
-    // again where the final path passes nearest it
-    internal::FollowArcs(smooth, cl, &corner_arc);
-    const std::vector<Landmark> marks = Landmarks(corner_arc, lm, len);
-    internal::LumenProfile profile;
-    if (!Increasing(marks, len) || !FitsAbdomen(cl) ||
-        !internal::BuildLumenProfile(cl, marks, d.tube, params.min_radius_mm, params.clearance_mm, &profile))
-      continue;
-    if (CountAcuteBends(cl) < TargetBends(d) - 1 - draw / kDrawsPerBend) continue;
-    ColonModel model;
-    model.name = name;
-    model.centerline = cl;
-    model.landmarks = marks;
-    const Vector3d last_normal =
-        internal::SweepLumen(cl, profile, params.ring_step_mm, params.ring_vertices, &model.mesh);
-    const int rings = static_cast<int>(std::floor(len / params.ring_step_mm)) + 1;
-    internal::CloseEnds(cl, rings, params.ring_vertices, profile.radius_mm.back(), last_normal, &model.mesh);
-    FinalizeColon(model);
-    return model;
+    shape.marks = Landmarks(shape.path.corner_arc_mm, shape.path.marks, len);
+    if (Increasing(shape.marks, len) && FitsAbdomen(cl) &&
+        internal::BuildLumenProfile(cl, shape.marks, d.tube, params.min_radius_mm, params.clearance_mm,
+                                    &shape.profile)) {
+      shape.acute_bends = CountAcuteBends(cl);
+      if (shape.acute_bends > best.acute_bends) best = std::move(shape);
+    }
+    if (best.acute_bends >= TargetBends(d) - 1 || (draw + 1 >= kBestOfDraws && best.acute_bends >= 0))
+      return Build(best, params, name);
   }
   throw Error("realistic colon generator: no valid colon for seed " + std::to_string(params.seed) + " in " +
               std::to_string(kMaxDraws) + " draws (widen the ranges or lower min_radius_mm)");

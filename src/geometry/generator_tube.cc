@@ -1,8 +1,8 @@
 // The tube of the realistic colon family around its centreline: the lumen
 // radius along it (segment radii from anatomy, narrowed where the path bends
 // tightly or passes itself) and the swept wall with haustral folds; and the
-// path steps that keep it buildable (relaxing tight bends, following arcs
-// across the relaxed path).
+// path steps that keep it buildable (relaxing tight bends, separating passes
+// that come too close, following arcs across the changed path).
 #include <algorithm>
 #include <cmath>
 
@@ -104,6 +104,47 @@ std::vector<Vector3d> RelaxTightBends(std::vector<Vector3d> p, double min_bend_m
         q[j] = sum / 11.0;
       }
     p.swap(q);
+  }
+  return Resample(p, 1.0);
+}
+
+std::vector<Vector3d> SeparatePasses(const std::vector<Vector3d>& path, double gap_mm, double exclusion_mm) {
+  constexpr double kStepMm = 4.0, kSpreadMm = 24.0;
+  constexpr int kIterations = 300, kLengthPasses = 10;
+  std::vector<Vector3d> p = Resample(path, kStepMm);
+  const int n = static_cast<int>(p.size());
+  const int skip = static_cast<int>(std::ceil(exclusion_mm / kStepMm)), w = static_cast<int>(kSpreadMm / kStepMm);
+  for (int it = 0; it < kIterations; ++it) {
+    // each close pair pushed half its overlap apart, spread with a tent over +-w stations
+    std::vector<Vector3d> push(n, Vector3d::Zero());
+    std::vector<double> weight(n, 0.0);
+    bool close = false;
+    for (int i = 0; i < n; ++i)
+      for (int j = i + skip; j < n; ++j) {
+        const Vector3d d = p[j] - p[i];
+        if (d.squaredNorm() >= gap_mm * gap_mm) continue;
+        close = true;
+        const double dist = d.norm();
+        const Vector3d u = dist > 1e-9 ? Vector3d(d / dist) : Vector3d(p[std::min(i + 1, n - 1)] - p[i]).unitOrthogonal();
+        const double depth = 0.5 * (gap_mm - dist);
+        for (int k = -w; k <= w; ++k) {
+          const double f = 1.0 - std::abs(k) / (w + 1.0);
+          if (i + k >= 0 && i + k < n) push[i + k] -= f * depth * u, weight[i + k] += f;
+          if (j + k >= 0 && j + k < n) push[j + k] += f * depth * u, weight[j + k] += f;
+        }
+      }
+    if (!close) break;
+    for (int i = 1; i < n; ++i)
+      if (weight[i] > 0) p[i] += 0.5 * push[i] / std::max(1.0, weight[i]);
+    // every step back to its length, the rectum's end held
+    for (int pass = 0; pass < kLengthPasses; ++pass)
+      for (int i = 1; i < n; ++i) {
+        const Vector3d d = p[i] - p[i - 1];
+        const double len = d.norm();
+        const Vector3d fix = 0.5 * (len - kStepMm) * d / std::max(1e-9, len);
+        if (i > 1) p[i - 1] += fix;
+        p[i] -= (i > 1 ? 1.0 : 2.0) * fix;
+      }
   }
   return Resample(p, 1.0);
 }

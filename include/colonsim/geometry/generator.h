@@ -42,11 +42,12 @@ struct RealisticParams {
   uint64_t seed = 0;              // same seed, same colon
   double ring_step_mm = 3.0;      // spacing of the wall rings (as GeneratorParams)
   int ring_vertices = 24;         // vertices per wall ring (as GeneratorParams)
-  double length_lo_mm = 880.0;    // Madiba & Haffajee 2009 (109 barium enemas): shortest colon 88 cm
-  double length_hi_mm = 2620.0;   // Madiba & Haffajee 2009: longest colon 262 cm
-  double collapsed_share = 0.5;   // share from ordinary abdominal CT (ours: public CT sets of both kinds, even odds)
-  double bends_per_m_lo = 2.6;    // Khashab 2009: (10.9 - 2.5 x 2.4) flexures per 1.895 m
-  double bends_per_m_hi = 8.9;    // Khashab 2009: (10.9 + 2.5 x 2.4) flexures per 1.895 m
+  double length_lo_mm = 700.0;    // Madiba & Haffajee 2009 (109 barium enemas): shortest colon 88 cm, widened (ours)
+  double length_hi_mm = 2800.0;   // Madiba & Haffajee 2009: longest colon 262 cm, widened (ours)
+  double coverage_share = 0.9;    // share drawn evenly over the length range, the rest from the populations (ours)
+  double collapsed_share = 0.5;   // of the population draws, from ordinary abdominal CT (ours: public CT sets of both kinds)
+  double bends_per_m_lo = 2.0;    // Khashab 2009: (10.9 - 2.5 x 2.4) flexures per 1.895 m = 2.6, widened (ours)
+  double bends_per_m_hi = 12.0;   // Khashab 2009: (10.9 + 2.5 x 2.4) per 1.895 m = 8.9, widened (ours)
   double fold_depth_lo_mm = 3.0;  // haustral fold height into the distended lumen (CTC anatomy, ours)
   double fold_depth_hi_mm = 8.0;  // taller folds of the proximal colon (CTC anatomy, ours)
   double fold_spacing_lo_mm = 20.0;  // haustra 2-4 cm long (Gray's Anatomy)
