@@ -15,6 +15,6 @@ def short(horizon_steps=5, **env):
 
 @pytest.fixture
 def colonsim_bin():
-    path = os.environ.get("COLONSIM_BIN", os.path.join(ROOT, "build-py", "src", "app", "colonsim"))
+    path = os.environ.get("COLONSIM_BIN", os.path.join(ROOT, "build", "src", "app", "colonsim"))
     assert os.access(path, os.X_OK), f"no colonsim binary at {path} (set COLONSIM_BIN)"
     return path

@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """colonsim.VecEnv's throughput from Python beside `colonsim bench env`.
 
-Usage: PYTHONPATH=build-py/python /usr/bin/python3 tools/python/bench_vec_env.py
-           [--colon C1] [--threads 2] [--envs 4] [--steps 1000] [--bin build-py/src/app/colonsim]
+Usage: PYTHONPATH=build/python /usr/bin/python3 tools/python/bench_vec_env.py
+           [--colon C1] [--threads 2] [--envs 4] [--steps 1000] [--bin build/src/app/colonsim]
 
 Both step the same envs (colon, count, threads, default config) under random
 actions for the same number of steps per env; prints `key: value` lines and
@@ -45,7 +45,7 @@ def main():
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--envs", type=int, default=4)
     p.add_argument("--steps", type=int, default=1000, help="steps per env")
-    p.add_argument("--bin", default=os.path.join(ROOT, "build-py", "src", "app", "colonsim"))
+    p.add_argument("--bin", default=os.path.join(ROOT, "build", "src", "app", "colonsim"))
     args = p.parse_args()
     cpp_a = cpp_steps_per_s(args)
     py = python_steps_per_s(args)

@@ -2,7 +2,7 @@
 """PPO with an LSTM policy in PyTorch against colonsim.VecEnv (CleanRL style,
 one file).
 
-Usage: PYTHONPATH=build-py/python /usr/bin/python3 tools/python/ppo_torch.py
+Usage: PYTHONPATH=build/python /usr/bin/python3 tools/python/ppo_torch.py
            --out runs/py/ppo_c0 [--colons C0] [--minutes 14] [options below]
 
 The policy is colonsim's network (tools/torch_reference.py, via
