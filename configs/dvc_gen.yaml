@@ -4,7 +4,9 @@
 # configs/dvc_c0_c1_progress.yaml) for 3M steps in which every episode draws
 # a colon of the realistic family (never the real CT colons of
 # ../shared/data: they are the test set) and its own look, sensor, tissue and
-# start (domain randomisation).
+# start (domain randomisation). Turning back ends the episode at a cost no
+# stretch of lost-lumen steps reaches, so a policy stuck at a bend keeps
+# looking for the lumen ahead instead of following it back.
 ppo:
   num_envs: 4                   # envs stepped together (ours: 2 per core)
   threads: 2                    # threads of the one pool that steps the envs and runs the network and Adam (ours: one per core)
@@ -16,6 +18,7 @@ env:
   reversal_end_mm: 50           # mm, turning back this far ends the episode as back at the start (ours)
 reward:
   progress_reward_per_mm: 1.0   # per mm of new centreline reached (ours; paper: 0)
+  back_at_start_reward: -100    # turning back costs more than lost steps ever can, 1 / (1 - gamma) of -1 (ours; paper: -10)
 randomization:
   mucosa_colour: 0.2            # -, log, each albedo channel x0.82..1.22 (ours)
   texture: 0.3                  # -, log, vessel spacing x0.74..1.35, vessel and mottle strength x0.7..1.3 (ours)

@@ -177,6 +177,7 @@ TEST(ShippedConfigsTest, DvcGenYaml) {
   ppo.init_policy = "assets/policies/dvc_c0_c1_progress.ckpt";
   EXPECT_TRUE(t.ppo == ppo);
   env::EnvConfig e = ProgressEnv();
+  e.reward.back_at_start_reward = -100;
   env::RandomizationConfig& r = e.randomization;
   r.mucosa_colour = 0.2, r.texture = 0.3, r.light_power = 0.4, r.light_falloff = 0.3, r.specular = 0.5;
   r.exposure = 0.3, r.blur_deg_max = 0.5, r.noise_levels_max = 6;
