@@ -30,7 +30,7 @@
 namespace colonsim::app {
 namespace {
 
-constexpr auto kStopGrace = std::chrono::milliseconds(1500);
+constexpr auto kStopGrace = std::chrono::milliseconds(1000);  // leaves 1 s of the 2 s for teardown on a loaded machine
 constexpr int kStoppedExitCode = 130;  // 128 + SIGINT, as shells report it
 
 std::atomic<bool> g_stop{false};
