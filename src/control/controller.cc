@@ -34,6 +34,7 @@ OracleConfig OracleFromConfig(const Config& cfg) {
   c.lookahead_mm = cfg.GetDouble("lookahead_mm", c.lookahead_mm, 1, 500);
   c.deadband_deg = cfg.GetDouble("deadband_deg", c.deadband_deg, 0, 45);
   c.insert_cone_deg = cfg.GetDouble("insert_cone_deg", c.insert_cone_deg, 1, 90);
+  c.detector_insertion = cfg.GetBool("detector_insertion", c.detector_insertion);
   return c;
 }
 
@@ -83,6 +84,7 @@ env::Action OracleController::ActOn(const env::ColonEnv& env) {
   const Eigen::Vector3d d = target - body.position_mm;
   const double off_deg = std::acos(std::clamp(d.normalized().dot(body.Forward()), -1.0, 1.0)) * 180.0 / M_PI;
   a.insertion = off_deg <= config_.insert_cone_deg ? env::Action::Insertion::kPush : env::Action::Insertion::kHold;
+  if (config_.detector_insertion) a.insertion = env::Action::Insertion::kAuto;
   return a;
 }
 

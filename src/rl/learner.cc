@@ -45,7 +45,8 @@ UpdateStats Learner::Update(const RolloutBuffer& buf, double progress, std::mt19
   st.learning_rate = Scheduled(config_.lr_schedule, config_.learning_rate, 1e-10, progress);
   st.entropy_coef = Scheduled(config_.entropy_schedule, config_.entropy_coef, 1e-5, progress);
   st.clip_epsilon = Scheduled(config_.clip_schedule, config_.clip_epsilon, 0.1, progress);
-  const PpoCoefs coefs{st.clip_epsilon, config_.value_coef, st.entropy_coef};
+  st.teacher_coef = config_.teacher_coef * std::max(0.0, 1.0 - progress / config_.teacher_until);
+  const PpoCoefs coefs{st.clip_epsilon, config_.value_coef, st.entropy_coef, st.teacher_coef};
 
   NormalizeAdvantages(buf);
 
@@ -53,6 +54,7 @@ UpdateStats Learner::Update(const RolloutBuffer& buf, double progress, std::mt19
   starts_.resize(n_mb);
   actions_.resize(n_mb * B);
   prev_.resize(n_mb * B);
+  teacher_.resize(n_mb * B);
   h0_.resize(seqs_per_mb * H);
   c0_.resize(seqs_per_mb * H);
   for (auto* v : {&logp_, &values_old_, &adv_, &ret_, &values_, &dvalues_}) v->resize(n_mb);
@@ -81,6 +83,7 @@ UpdateStats Learner::Update(const RolloutBuffer& buf, double progress, std::mt19
         std::copy_n(&buf.starts[s0], L, &starts_[d0]);
         std::copy_n(&buf.actions[s0 * B], L * B, &actions_[d0 * B]);
         std::copy_n(&buf.prev_actions[s0 * B], L * B, &prev_[d0 * B]);
+        std::copy_n(&buf.teacher_actions[s0 * B], L * B, &teacher_[d0 * B]);
         std::copy_n(&buf.logp[s0], L, &logp_[d0]);
         std::copy_n(&buf.values[s0], L, &values_old_[d0]);
         std::copy_n(&norm_adv_[s0], L, &adv_[d0]);
@@ -107,6 +110,7 @@ UpdateStats Learner::Update(const RolloutBuffer& buf, double progress, std::mt19
       li.old_values = values_old_.data();
       li.advantages = adv_.data();
       li.returns = ret_.data();
+      li.teacher_actions = teacher_.data();
       const LossStats ls = PpoLoss(li, coefs, dlogits_.data(), dvalues_.data());
 
       st.grad_norm += BackwardAndStep(net_, &adam_, dlogits_.data(), dvalues_.data(),
@@ -119,12 +123,13 @@ UpdateStats Learner::Update(const RolloutBuffer& buf, double progress, std::mt19
       st.loss.entropy += ls.entropy;
       st.loss.approx_kl += ls.approx_kl;
       st.loss.clip_fraction += ls.clip_fraction;
+      st.loss.teacher += ls.teacher;
       ++st.minibatches;
     }
   }
   const double k = 1.0 / std::max(1, st.minibatches);
   st.loss.loss *= k, st.loss.policy *= k, st.loss.value *= k, st.loss.entropy *= k;
-  st.loss.approx_kl *= k, st.loss.clip_fraction *= k, st.grad_norm *= k;
+  st.loss.approx_kl *= k, st.loss.clip_fraction *= k, st.loss.teacher *= k, st.grad_norm *= k;
   return st;
 }
 

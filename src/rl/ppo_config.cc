@@ -37,6 +37,8 @@ TrainConfig FromConfig(const Config& root) {
   p.entropy_coef = c.GetDouble("entropy_coef", p.entropy_coef, 0, 10);
   p.value_coef = c.GetDouble("value_coef", p.value_coef, 0, 100);
   p.max_grad_norm = c.GetDouble("max_grad_norm", p.max_grad_norm, 0, 1e6);
+  p.teacher_coef = c.GetDouble("teacher_coef", p.teacher_coef, 0, 100);
+  p.teacher_until = c.GetDouble("teacher_until", p.teacher_until, 1e-6, 1);
   p.lr_schedule = ReadSchedule(c, "lr_schedule", p.lr_schedule);
   p.entropy_schedule = ReadSchedule(c, "entropy_schedule", p.entropy_schedule);
   p.clip_schedule = ReadSchedule(c, "clip_schedule", p.clip_schedule);
@@ -54,6 +56,7 @@ TrainConfig FromConfig(const Config& root) {
                 "num_envs * time_horizon (minibatches are cut into whole sequences)");
 
   t.net = nn::FromConfig(root.Section("net"));
+  t.teacher = control::OracleFromConfig(root.Section("oracle"));
   t.env = env::FromConfig(root);
   if (t.net.input_size != t.env.image_size)
     throw Error("config " + root.where() + ": net.input_size " + std::to_string(t.net.input_size) +

@@ -16,6 +16,10 @@ LossStats PpoLoss(const LossInput& in, const PpoCoefs& k, float* dlogits, float*
   std::fill_n(dvalues, in.n, 0.f);
   if (real == 0) return st;
   const double inv = 1.0 / real, eps = k.clip_epsilon;
+  int taught = 0;
+  if (in.teacher_actions && k.teacher_coef > 0)
+    for (int s = 0; s < in.n; ++s) taught += (!in.mask || in.mask[s]) && in.teacher_actions[s * B] >= 0;
+  const double teacher_w = taught ? k.teacher_coef / taught : 0.0;
   for (int s = 0; s < in.n; ++s) {
     if (in.mask && !in.mask[s]) continue;
     // per-branch softmax; the joint log-prob is the sum over branches
@@ -50,6 +54,15 @@ LossStats PpoLoss(const LossInput& in, const PpoCoefs& k, float* dlogits, float*
         d[j] = static_cast<float>(dpolicy_dr * r * dlogp - k.entropy_coef * inv * dh);
       }
     }
+    if (teacher_w > 0 && in.teacher_actions[s * B] >= 0) {
+      // -log p(teacher's) per branch: d / dz_j = p_j - [j == teacher's]
+      for (int b = 0; b < B; ++b) {
+        const int a = in.teacher_actions[s * B + b];
+        st.teacher -= std::log(std::max(p[b][a], 1e-30)) / taught;
+        float* d = dlogits + static_cast<size_t>(s) * A + K * b;
+        for (int j = 0; j < K; ++j) d[j] += static_cast<float>(teacher_w * (p[b][j] - (j == a ? 1.0 : 0.0)));
+      }
+    }
     // value, clipped around the collecting policy's estimate (ML-Agents)
     const double v = in.values[s], v_old = in.old_values[s], ret = in.returns[s];
     const double vc = v_old + std::clamp(v - v_old, -eps, eps);
@@ -63,7 +76,7 @@ LossStats PpoLoss(const LossInput& in, const PpoCoefs& k, float* dlogits, float*
     }
     dvalues[s] = static_cast<float>(k.value_coef * inv * dv);
   }
-  st.loss = st.policy + k.value_coef * st.value - k.entropy_coef * st.entropy;
+  st.loss = st.policy + k.value_coef * st.value - k.entropy_coef * st.entropy + k.teacher_coef * st.teacher;
   return st;
 }
 

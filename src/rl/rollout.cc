@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <numeric>
 #include <sstream>
@@ -21,6 +22,7 @@ void RolloutBuffer::Allocate(int e, int t, int l, int b, int h, int frame) {
   obs.assign(n * frame, 0);
   actions.assign(n * b, 0);
   prev_actions.assign(n * b, -1);
+  teacher_actions.assign(n * b, -1);
   logp.assign(n, 0.f);
   values.assign(n, 0.f);
   rewards.assign(n, 0.f);
@@ -67,6 +69,10 @@ RolloutCollector::RolloutCollector(env::VecEnv* envs, nn::Net* net, uint64_t see
   ep_len_.assign(e_, 0);
 }
 
+void RolloutCollector::SetTeacher(const control::OracleConfig& config) {
+  teachers_.assign(e_, control::OracleController(config));
+}
+
 void RolloutCollector::Restart() {
   envs_->Reset();
   runner_.ResetAll();
@@ -101,6 +107,14 @@ void RolloutCollector::Act(int t, RolloutBuffer* buf) {
     std::memcpy(&buf->obs[static_cast<size_t>(s) * frame], obs + static_cast<size_t>(e) * frame, frame);
     buf->starts[s] = start_[e];
     std::copy_n(runner_.actions(e).data(), B, &buf->prev_actions[s * B]);
+    if (teachers_.empty()) continue;
+    if (start_[e]) teachers_[e].Reset(0);
+    // its rotations as branch indices; it inserts by its own rule, which the
+    // policy does not choose (the env's insertion rule does)
+    const env::Action a = teachers_[e].ActOn(envs_->env(e));
+    const double rotations[] = {a.pitch, a.yaw, a.roll};
+    for (int b = 0; b < B; ++b)
+      buf->teacher_actions[s * B + b] = static_cast<int32_t>(std::lround(std::clamp(rotations[b], -1.0, 1.0))) + 1;
   }
   const auto t0 = std::chrono::steady_clock::now();
   runner_.Step(obs, /*deterministic=*/false, rng_);

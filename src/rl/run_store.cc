@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -26,16 +27,16 @@ constexpr char kCheckpoints[] = "checkpoints";
 constexpr char kCurveHeader[] =
     "steps,stage,episodes,reward_norm,success,episode_length,progress,back_at_start,failure,perforations,"
     "policy_loss,value_loss,entropy,"
-    "approx_kl,clip_fraction,grad_norm,learning_rate,steps_per_s,env_s,infer_s,learn_s\n";
+    "approx_kl,clip_fraction,grad_norm,learning_rate,steps_per_s,env_s,infer_s,learn_s,teacher_loss\n";
 
 std::string CurveLine(const CurveRow& r) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "%lld,%d,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.1f,%.3f,%.3f,%.3f\n",
+                "%lld,%d,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.1f,%.3f,%.3f,%.3f,%.6g\n",
                 static_cast<long long>(r.steps), r.stage, static_cast<long long>(r.episodes), r.reward_norm,
                 r.success, r.episode_length, r.progress, r.back_at_start, r.failure, r.perforations, r.policy_loss,
                 r.value_loss, r.entropy, r.approx_kl, r.clip_fraction, r.grad_norm, r.learning_rate, r.steps_per_s,
-                r.env_s, r.infer_s, r.learn_s);
+                r.env_s, r.infer_s, r.learn_s, r.teacher_loss);
   return buf;
 }
 
@@ -112,6 +113,7 @@ std::vector<CurveRow> ReadCurve(const std::string& path) {
     r.entropy = get("entropy"), r.approx_kl = get("approx_kl"), r.clip_fraction = get("clip_fraction");
     r.grad_norm = get("grad_norm"), r.learning_rate = get("learning_rate"), r.steps_per_s = get("steps_per_s");
     r.env_s = get("env_s"), r.infer_s = get("infer_s"), r.learn_s = get("learn_s");
+    r.teacher_loss = get("teacher_loss");
   }
   return rows;
 }
@@ -193,7 +195,13 @@ void RunStore::KeepCurveRows(const std::string& source, int64_t rows) {
   std::istringstream curve(fs::exists(source) ? ReadRunFile(source) : std::string());
   std::string kept = kCurveHeader, line;
   std::getline(curve, line);  // the source's header
-  for (int64_t r = 0; r < rows && std::getline(curve, line); ++r) kept += line + "\n";
+  // a row written before a column was added gets NaN for it
+  const auto fields = [](const std::string& l) { return std::count(l.begin(), l.end(), ',') + 1; };
+  const auto columns = fields(kCurveHeader);
+  for (int64_t r = 0; r < rows && std::getline(curve, line); ++r) {
+    for (auto f = fields(line); f < columns; ++f) line += ",nan";
+    kept += line + "\n";
+  }
   WriteFileAtomic(Path(kCurve), kept);
 }
 

@@ -154,6 +154,7 @@ class CurveWindow {
     const LossStats& l = it.update.loss;
     sum_.policy_loss += l.policy, sum_.value_loss += l.value, sum_.entropy += l.entropy;
     sum_.approx_kl += l.approx_kl, sum_.clip_fraction += l.clip_fraction, sum_.grad_norm += it.update.grad_norm;
+    sum_.teacher_loss += l.teacher;
     sum_.learning_rate = it.update.learning_rate;
     episodes_.insert(episodes_.end(), it.episodes.begin(), it.episodes.end());
     samples_ += it.samples;
@@ -172,7 +173,7 @@ class CurveWindow {
     CurveRow& r = sum_;
     double v[] = {r.policy_loss, r.value_loss, r.entropy, r.approx_kl, r.clip_fraction, r.grad_norm,
                   env_s_, learn_s_, allreduce_s_, *infer_s, static_cast<double>(samples_),
-                  static_cast<double>(episodes_.size())};
+                  static_cast<double>(episodes_.size()), r.teacher_loss};
     ranks.AllreduceSum(v, std::size(v));
     const double k = 1.0 / ranks.size();
     r.policy_loss = v[0] * k, r.value_loss = v[1] * k, r.entropy = v[2] * k, r.approx_kl = v[3] * k;
@@ -180,6 +181,7 @@ class CurveWindow {
     env_s_ = v[6] * k, learn_s_ = v[7] * k, allreduce_s_ = v[8] * k, *infer_s = v[9] * k;
     samples_ = static_cast<int64_t>(v[10]);
     num_episodes_ = static_cast<int64_t>(v[11]);
+    r.teacher_loss = v[12] * k;
     const std::vector<std::string> all = ranks.GatherToRoot(EpisodeBytes(episodes_));
     if (ranks.rank() != 0) return;
     episodes_.clear();
@@ -193,7 +195,7 @@ class CurveWindow {
     CurveRow r = sum_;
     const double k = 1.0 / iterations_;
     r.policy_loss *= k, r.value_loss *= k, r.entropy *= k, r.approx_kl *= k;
-    r.clip_fraction *= k, r.grad_norm *= k;
+    r.clip_fraction *= k, r.grad_norm *= k, r.teacher_loss *= k;
     r.steps = steps;
     r.stage = stage;
     r.episodes = episodes_so_far;
@@ -407,6 +409,7 @@ void Trainer::RunSegment(const Stage& stage, TrainProgress* progress) {
   env::VecEnv envs(stage_colons_[state_.stage], cfg_.env, ppo.num_envs, pool_,
                    RankEnvSeed(ppo.seed, state_.stage, state_.segment, ranks_.rank()));
   RolloutCollector collector(&envs, &net_, 0);
+  if (ppo.teacher_coef > 0) collector.SetTeacher(cfg_.teacher);
   collector.set_rng_state(state_.collect_rng);
   collector.Restart();
   const int64_t segment_start = state_.steps;

@@ -175,9 +175,12 @@ TEST(ShippedConfigsTest, DvcGenYaml) {
   const rl::TrainConfig t = LoadRun("dvc_gen.yaml");
   rl::PpoConfig ppo;
   ppo.init_policy = "assets/policies/dvc_c0_c1_progress.ckpt";
+  ppo.teacher_coef = 1.0;
+  ppo.teacher_until = 0.5;
   EXPECT_TRUE(t.ppo == ppo);
   env::EnvConfig e = ProgressEnv();
   e.reward.back_at_start_reward = -100;
+  e.insertion_needs_lumen = false;
   env::RandomizationConfig& r = e.randomization;
   r.mucosa_colour = 0.2, r.texture = 0.3, r.light_power = 0.4, r.light_falloff = 0.3, r.specular = 0.5;
   r.exposure = 0.3, r.blur_deg_max = 0.5, r.noise_levels_max = 6;
@@ -187,6 +190,10 @@ TEST(ShippedConfigsTest, DvcGenYaml) {
   env::EnvConfig randomized;
   randomized.randomization = r;
   ExpectEnvEq(env::FromConfig(Config::LoadFile(Shipped("randomized.yaml"))), randomized);
+  // and its task, the tip always advancing
+  randomized.insertion_needs_lumen = false;
+  ExpectEnvEq(env::FromConfig(Config::LoadFile(Shipped("randomized_advancing.yaml"))), randomized);
+  EXPECT_TRUE(t.teacher == control::OracleConfig{});
   ASSERT_EQ(t.stages.size(), 1u);
   rl::Stage realistic;
   realistic.name = "realistic";

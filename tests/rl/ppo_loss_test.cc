@@ -12,6 +12,7 @@ struct Case {
   int n = 5;  // samples
   std::vector<float> logits, values, old_logp, old_values, adv, ret;
   std::vector<int32_t> actions;
+  std::vector<int32_t> teacher;  // [n, 3] or empty: no teacher
   LossInput Input() const {
     LossInput in;
     in.n = n;
@@ -22,6 +23,7 @@ struct Case {
     in.old_values = old_values.data();
     in.advantages = adv.data();
     in.returns = ret.data();
+    in.teacher_actions = teacher.empty() ? nullptr : teacher.data();
     return in;
   }
 };
@@ -117,6 +119,42 @@ TEST(PpoLossTest, MaskedSamplesDoNotCount) {
   for (int j = 0; j < 9; ++j) EXPECT_EQ(dl[9 + j], 0.f);
   EXPECT_EQ(dv[3], 0.f);
   EXPECT_NE(dv[2], 0.f);
+}
+
+// samples 0, 2, 3 have a teacher action, 1 and 4 none
+Case TaughtCase(uint64_t seed) {
+  Case c = RandomCase(seed, 0.5);
+  std::mt19937_64 rng(seed + 100);
+  std::uniform_int_distribution<int> a(0, 2);
+  for (int s = 0; s < c.n; ++s)
+    for (int b = 0; b < 3; ++b) c.teacher.push_back(s == 1 || s == 4 ? -1 : a(rng));
+  return c;
+}
+
+TEST(PpoLossTest, TeacherTermIsTheMeanCrossEntropyToTheTeachersActions) {
+  const Case c = TaughtCase(21);
+  std::vector<float> dl(c.n * 9), dv(c.n);
+  Case untaught = c;
+  untaught.teacher.clear();
+  const PpoCoefs k{0.2, 0.5, 0.01, 0.7};
+  const LossStats with = PpoLoss(c.Input(), k, dl.data(), dv.data());
+  const LossStats without = PpoLoss(untaught.Input(), k, dl.data(), dv.data());
+  double ce = 0;
+  for (int s : {0, 2, 3})
+    for (int b = 0; b < 3; ++b) {
+      const float* z = &c.logits[s * 9 + 3 * b];
+      double sum = 0;
+      for (int j = 0; j < 3; ++j) sum += std::exp(z[j]);
+      ce -= z[c.teacher[s * 3 + b]] - std::log(sum);
+    }
+  EXPECT_NEAR(with.teacher, ce / 3, 1e-6);  // the loss's softmax is in float
+  EXPECT_EQ(without.teacher, 0.0);
+  EXPECT_NEAR(with.loss - without.loss, 0.7 * ce / 3, 1e-6);
+  EXPECT_EQ(with.policy, without.policy);
+}
+
+TEST(PpoLossTest, GradientMatchesFiniteDifferencesWithATeacher) {
+  for (uint64_t seed = 22; seed <= 24; ++seed) CheckGradient(TaughtCase(seed), PpoCoefs{0.2, 0.5, 0.01, 0.7});
 }
 
 }  // namespace

@@ -111,5 +111,57 @@ TEST(RolloutCollectorTest, TruncatedEpisodeBootstrapsFromItsFinalState) {
   EXPECT_GT(std::abs(b.final_values[e * T + 4] - value), 1e-4) << "zero-memory value " << value;
 }
 
+// with a teacher, each step's teacher action is what an oracle following the
+// same episode answers in that state, as branch indices; without, none
+TEST(RolloutCollectorTest, TeacherActionsAreTheOraclesInTheStatesThePolicyReached) {
+  auto model = std::make_shared<const geometry::ColonModel>(
+      geometry::GenerateColon(geometry::NamedColonParams(0), "C0"));
+  env::EnvConfig ec;
+  ec.image_size = 64;
+  nn::NetConfig nc;
+  nc.input_size = 64;
+  nc.hidden = 12;
+  nc.lstm = 10;
+  nn::Net net(nc);
+  net.InitParams(4);
+  const uint64_t run_seed = 7;
+  ThreadPool pool(1);
+  env::VecEnv envs({model}, ec, 1, pool, run_seed);
+  const int T = 12;
+  RolloutBuffer plain;
+  plain.Allocate(1, T, 4, 3, nc.lstm, envs.frame_bytes());
+  {
+    RolloutCollector collector(&envs, &net, 3);
+    collector.Restart();
+    collector.Collect(&plain);
+  }
+  for (int32_t a : plain.teacher_actions) EXPECT_EQ(a, -1);
+
+  RolloutCollector collector(&envs, &net, 3);
+  collector.SetTeacher(control::OracleConfig());
+  collector.Restart();
+  RolloutBuffer b;
+  b.Allocate(1, T, 4, 3, nc.lstm, envs.frame_bytes());
+  collector.Collect(&b);
+  // the teacher only watches: the policy's episode is the same
+  EXPECT_EQ(b.actions, plain.actions);
+  env::ColonEnv replay(model, ec);
+  replay.Reset(env::EpisodeSeed(run_seed, 0, 0));
+  control::OracleController oracle{control::OracleConfig()};
+  oracle.Reset(0);
+  int turning = 0;
+  for (int t = 0; t < T; ++t) {
+    const env::Action o = oracle.ActOn(replay);
+    const int32_t* a = &b.teacher_actions[t * 3];
+    EXPECT_EQ(a[0], int(o.pitch) + 1) << "step " << t;
+    EXPECT_EQ(a[1], int(o.yaw) + 1) << "step " << t;
+    EXPECT_EQ(a[2], 1) << "step " << t;  // the oracle never rolls
+    turning += a[0] != 1 || a[1] != 1;
+    const int32_t* p = &b.actions[t * 3];
+    replay.Step(env::Action{double(p[0] - 1), double(p[1] - 1), double(p[2] - 1)});
+  }
+  EXPECT_GT(turning, 0) << "a random policy drifts off the centreline and the oracle steers back";
+}
+
 }  // namespace
 }  // namespace colonsim::rl

@@ -257,5 +257,27 @@ TEST_F(TrainerTest, TrainsOnRealisticColonsWithRandomisation) {
   EXPECT_THROW(Train(o, nullptr, nullptr), Error);
 }
 
+// kickstarting: the curve reports the cross-entropy to the oracle's
+// rotations, which the pull of a heavy teacher term brings down; without a
+// teacher it is 0
+TEST_F(TrainerTest, TeacherTermPullsThePolicyTowardsTheOracle) {
+  std::ofstream(dir_ / "taught.yaml")
+      << "ppo:\n  num_envs: 2\n  time_horizon: 64\n  sequence_length: 16\n  minibatch_size: 32\n  epochs: 4\n"
+         "  threads: 1\n  learning_rate: 0.001\n  teacher_coef: 5\nnet:\n  input_size: 64\nenv:\n  image_size: 64\n"
+         "stages:\n  - colons: C0\n    steps: 1536\n";
+  TrainOptions o = Options("taught");
+  o.config_path = (dir_ / "taught.yaml").string();
+  Train(o, nullptr, nullptr);
+  const auto curve = ReadCurve((dir_ / "taught" / "learning_curve.csv").string());
+  ASSERT_EQ(curve.size(), 12u);
+  for (const auto& r : curve) EXPECT_GT(r.teacher_loss, 0.0);
+  const double first = (curve[0].teacher_loss + curve[1].teacher_loss) / 2;
+  const double last = (curve[10].teacher_loss + curve[11].teacher_loss) / 2;
+  EXPECT_LT(last, 0.8 * first) << "cross-entropy to the oracle from " << first << " to " << last;
+
+  Train(Options("plain"), nullptr, nullptr);
+  for (const auto& r : ReadCurve((dir_ / "plain" / "learning_curve.csv").string())) EXPECT_EQ(r.teacher_loss, 0.0);
+}
+
 }  // namespace
 }  // namespace colonsim::rl

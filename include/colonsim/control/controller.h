@@ -73,6 +73,7 @@ struct OracleConfig {
   double lookahead_mm = 20;  // turns the capsule's axis towards the centreline this far ahead of its centre (ours)
   double deadband_deg = 3;   // leaves smaller angles alone (ours)
   double insert_cone_deg = 90;  // inserts while the centreline ahead is this close to the view axis; 90: whenever it lies in front, so the wall guides the capsule round a bend instead of the capsule turning on the spot (ours)
+  bool detector_insertion = false;  // inserts by the paper's rule on the detector's lumen, as a policy must: its steering alone is privileged (ours)
   bool operator==(const OracleConfig&) const = default;
 };
 // reads an oracle section (keys as in configs/env.yaml)

@@ -68,6 +68,8 @@ class VecEnv {
   const EnvInfo& info(int i) const { return envs_[i]->info(); }
   const EnvInfo& last_info(int i) const { return last_info_[i]; }
   const geometry::ColonModel& model(int i) const { return envs_[i]->model(); }
+  // env i itself, read-only, between steps (a privileged teacher reads its state)
+  const ColonEnv& env(int i) const { return *envs_[i]; }
   int64_t episodes_started(int i) const { return episode_[i]; }
 
  private:

@@ -22,7 +22,7 @@ namespace colonsim::rl {
 struct UpdateStats {
   LossStats loss;        // means over the update's minibatches
   double grad_norm = 0;  // mean global norm before clipping
-  double learning_rate = 0, entropy_coef = 0, clip_epsilon = 0;
+  double learning_rate = 0, entropy_coef = 0, clip_epsilon = 0, teacher_coef = 0;
   int minibatches = 0;
   double allreduce_s = 0;  // wall clock spent averaging gradients over ranks
 };
@@ -52,7 +52,7 @@ class Learner {
   nn::Adam adam_;
   // minibatch gathers and outputs, sized once
   std::vector<uint8_t> obs_, starts_;
-  std::vector<int32_t> actions_, prev_;
+  std::vector<int32_t> actions_, prev_, teacher_;
   nn::Buffer<float> h0_, c0_, logp_, values_old_, adv_, ret_, logits_, values_, dlogits_, dvalues_, norm_adv_;
 };
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "colonsim/common/config.h"
+#include "colonsim/control/controller.h"
 #include "colonsim/env/env_config.h"
 #include "colonsim/nn/net_config.h"
 
@@ -35,6 +36,10 @@ struct PpoConfig {
   Schedule entropy_schedule = Schedule::kLinear;  // ML-Agents beta_schedule = lr schedule
   Schedule clip_schedule = Schedule::kLinear;     // ML-Agents epsilon_schedule = lr schedule
   bool normalize_advantages = true;  // over the update buffer (ML-Agents)
+  // kickstarting (Schmitt et al. 2018): the loss also pulls the policy towards
+  // the privileged oracle's rotations in the states the policy itself reaches
+  double teacher_coef = 0.0;     // weight of the cross-entropy to the oracle's actions; 0: off, the paper's PPO (ours)
+  double teacher_until = 1.0;    // share of the run over which that weight falls linearly to 0 (ours)
   // ------------------------------ run control --------------------------------
   int64_t checkpoint_every_steps = 100000;  // env steps between checkpoints (ours)
   int64_t keep_checkpoint_every_steps = 0;  // also keep the first checkpoint past each multiple; 0: latest only (ours)
@@ -64,6 +69,7 @@ struct TrainConfig {
   PpoConfig ppo;
   nn::NetConfig net;
   env::EnvConfig env;
+  control::OracleConfig teacher;  // the oracle section: the teacher of ppo.teacher_coef
   std::vector<Stage> stages;
   std::string yaml;  // the config file's text, copied into the run folder
   bool operator==(const TrainConfig&) const = default;

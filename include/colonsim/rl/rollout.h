@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "colonsim/control/controller.h"
 #include "colonsim/control/policy_runner.h"
 #include "colonsim/env/vec_env.h"
 #include "colonsim/nn/net.h"
@@ -26,6 +27,7 @@ struct RolloutBuffer {
   std::vector<uint8_t> obs;          // [E*T, frame]
   std::vector<int32_t> actions;      // [E*T, B] branch indices 0..2
   std::vector<int32_t> prev_actions; // [E*T, B] the previous step's, -1 at an episode start
+  std::vector<int32_t> teacher_actions; // [E*T, B] the teacher's in the same state, -1: no teacher
   nn::Buffer<float> logp;           // [E*T] log-prob of the actions under the collecting policy
   nn::Buffer<float> values;         // [E*T]
   nn::Buffer<float> rewards;        // [E*T]
@@ -70,6 +72,9 @@ class RolloutCollector {
   // `envs` and `net` are borrowed; `seed` seeds the action sampling
   RolloutCollector(env::VecEnv* envs, nn::Net* net, uint64_t seed);
 
+  // asks an oracle (one per env) for its action in every state the policy
+  // acts in, into teacher_actions: what kickstarting pulls the policy towards
+  void SetTeacher(const control::OracleConfig& config);
   // resets every env and the recurrent state (a run's start, or a resume)
   void Restart();
   // fills obs..bootstrap of `buffer` with time_horizon steps of every env
@@ -103,6 +108,7 @@ class RolloutCollector {
   int e_;
   std::vector<uint8_t> start_;      // [E] the current observation begins an episode
   std::vector<env::Action> actions_;
+  std::vector<control::OracleController> teachers_;  // [E] or none
   std::vector<int> all_envs_;       // 0..E-1
   // the truncated envs and their final observations, sized for all E
   std::vector<int> truncated_envs_;

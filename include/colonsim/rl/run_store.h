@@ -37,6 +37,7 @@ struct CurveRow {
   double failure = 0;          // share that failed (perforated heavily) (NaN: none)
   double perforations = 0;     // mean perforation events per episode (NaN: none)
   double policy_loss = 0, value_loss = 0, entropy = 0, approx_kl = 0, clip_fraction = 0, grad_norm = 0;
+  double teacher_loss = 0;     // cross-entropy to the teacher's actions (nats; 0: no teacher)
   double learning_rate = 0;
   double steps_per_s = 0;      // wall-clock figures (not deterministic)
   double env_s = 0, infer_s = 0, learn_s = 0;  // time in the row's window
