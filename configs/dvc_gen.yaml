@@ -6,14 +6,23 @@
 # ../shared/data: they are the test set) and its own look, sensor, tissue and
 # start (domain randomisation). Turning back ends the episode at a cost no
 # stretch of lost-lumen steps reaches, so a policy stuck at a bend keeps
-# looking for the lumen ahead instead of following it back.
+# looking for the lumen ahead instead of following it back. The tip advances
+# all the time, as an endoscope pushed at a constant rate: under the paper's
+# rule (advance only while the lumen is detected) a tip that faces the wall
+# at a bend or in a wide rectum never moves again. Kickstarting
+# (Schmitt et al. 2018): over the first half of the run the loss also pulls
+# the policy towards the privileged oracle's rotations in the states the
+# policy itself reaches, a pull that fades to the paper's PPO alone.
 ppo:
   num_envs: 4                   # envs stepped together (ours: 2 per core)
   threads: 2                    # threads of the one pool that steps the envs and runs the network and Adam (ours: one per core)
   checkpoint_every_steps: 100000  # env steps between checkpoints (ours)
   seed: 1                       # run seed (ours)
   init_policy: assets/policies/dvc_c0_c1_progress.ckpt  # the weights the run starts from, Adam fresh (ours)
+  teacher_coef: 1.0             # weight of the cross-entropy to the oracle's rotations, at the start (ours; Schmitt et al. 2018 start near 1)
+  teacher_until: 0.5            # share of the run over which that weight falls linearly to 0 (ours)
 env:
+  insertion_needs_lumen: false  # -, the tip advances at 10 mm/s whatever the detector sees (ours; paper: only while the lumen is detected, under which not even the oracle's steering passes the first bends of a real colon)
   random_start_fraction: 0.8    # -, starts anywhere up to 80% of the centreline (ours; paper: rectum)
   reversal_end_mm: 50           # mm, turning back this far ends the episode as back at the start (ours)
 reward:
