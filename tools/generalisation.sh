@@ -2,19 +2,22 @@
 # The generalisation table: each controller on C0-C3, on 20 colons of the
 # realistic family that no policy trained on (seeds 5000-5019; DVC_gen trains
 # on 2000-2063) and on the three real CT colons, every episode randomised
-# (configs/randomized.yaml). Writes OUT/generalisation.md: per controller and
-# colon group the share of episodes that reached the caecum (with a 95%
-# Wilson interval), perforations per episode (mean, most), escapes. Usage:
-#   tools/generalisation.sh OUT [EPISODES] [GENERATED_EPISODES] [CONTROLLERS]
+# (CONFIG: configs/randomized.yaml, the paper's task; or
+# configs/randomized_advancing.yaml, the tip always advancing). Writes
+# OUT/generalisation.md: per controller and colon group the share of
+# episodes that reached the caecum (with a 95% Wilson interval),
+# perforations per episode (mean, most), escapes. Usage:
+#   tools/generalisation.sh OUT [EPISODES] [GENERATED_EPISODES] [CONTROLLERS] [CONFIG]
 # EPISODES per paper and real colon (10), GENERATED_EPISODES per generated
 # colon (2); CONTROLLERS with commas (env: COLONSIM_BIN the binary), e.g.
 #   tools/generalisation.sh runs/generalisation 10 2 oracle,policy:assets/policies/dvc_gen.ckpt
 set -uo pipefail
 cd "$(dirname "$0")/.."
-out=${1:?usage: tools/generalisation.sh OUT [EPISODES] [GENERATED_EPISODES] [CONTROLLERS]}
+out=${1:?usage: tools/generalisation.sh OUT [EPISODES] [GENERATED_EPISODES] [CONTROLLERS] [CONFIG]}
 episodes=${2:-10}
 generated_episodes=${3:-2}
 controllers=${4:-oracle,rule-based,policy:assets/policies/dvc_c0.ckpt,policy:assets/policies/dvc_c0_c1.ckpt,policy:assets/policies/dvc_gen.ckpt}
+config=${5:-configs/randomized.yaml}
 bin=${COLONSIM_BIN:-build/src/app/colonsim}
 threads=$(nproc)
 data=../shared/data
@@ -31,7 +34,7 @@ for controller in "${controller_list[@]}"; do
     mkdir -p "$out/$label"
     echo "[generalisation] $label on the $part colons ($n episodes each)"
     "$bin" eval --colon "$colons" --controller "$controller" --episodes "$n" --threads "$threads" \
-      --config configs/randomized.yaml --out "$dir" > "$dir.log" 2>&1 || { echo "failed: see $dir.log"; exit 1; }
+      --config "$config" --out "$dir" > "$dir.log" 2>&1 || { echo "failed: see $dir.log"; exit 1; }
     date > "$dir.done"
   done
 done

@@ -39,7 +39,7 @@ void AddEvalCommand(CLI::App& app) {
   auto* e = app.add_subcommand("eval", "Evaluate a controller on colon models (headless)");
   e->add_option("--colon", a->colons, "C0..C3 or a mesh path; several with commas")->capture_default_str();
   e->add_option("--centerline", a->centerline, "centreline CSV for a mesh path");
-  e->add_option("--controller", a->controller, "rule-based | random | oracle | policy:PATH")->capture_default_str();
+  e->add_option("--controller", a->controller, "rule-based | random | oracle | oracle-steering | policy:PATH")->capture_default_str();
   e->add_option("--episodes", a->episodes, "episodes per colon")->capture_default_str();
   e->add_option("--seed", a->seed, "run seed: same seed, same episodes")->capture_default_str();
   e->add_option("--out", a->out, "output folder")->required();

@@ -35,6 +35,11 @@ std::unique_ptr<control::Controller> MakeController(const std::string& spec, con
   if (spec == "rule-based") return std::make_unique<control::RuleBasedController>(rb_config);
   if (spec == "random") return std::make_unique<control::RandomController>();
   if (spec == "oracle") return std::make_unique<control::OracleController>(oracle_config);
+  if (spec == "oracle-steering") {  // the oracle's steering under the env's insertion rule, as a policy acts
+    auto steering = oracle_config;
+    steering.detector_insertion = true;
+    return std::make_unique<control::OracleController>(steering);
+  }
   if (spec.rfind("policy:", 0) == 0) {
     auto policy = control::LoadPolicyController(spec.substr(7), deterministic);
     const int frame_px = env::FromConfig(root).image_size;
@@ -44,7 +49,7 @@ std::unique_ptr<control::Controller> MakeController(const std::string& spec, con
                   std::to_string(policy->frame_size_px()) + " in the config (as in the run's config.yaml)");
     return policy;
   }
-  throw Error("controller '" + spec + "': unknown (use rule-based, random, oracle or policy:PATH)");
+  throw Error("controller '" + spec + "': unknown (use rule-based, random, oracle, oracle-steering or policy:PATH)");
 }
 
 Config LoadRootConfig(const std::string& path) {

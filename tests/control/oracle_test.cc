@@ -1,6 +1,7 @@
 // The oracle: it certifies a generated colon and a real CT colon (as taken
 // in: repaired, insufflated) end to end, and on another real colon the world
-// keeps it inside the wall at every step while it drives.
+// keeps it inside the wall at every step while it drives. Its steering alone,
+// under the env's insertion rule, measures what that rule allows.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -66,6 +67,53 @@ TEST(OracleTest, OnTheRealColonCt00090EveryStepEndsInsideTheWall) {
   EXPECT_GT(e.info().max_progress, 0.55);
   EXPECT_EQ(e.info().wall.perforations, 0);
   EXPECT_EQ(e.info().wall.escapes, 0);
+}
+
+TEST(OracleTest, SteeringAloneTurnsAsTheOracleAndLeavesInsertionToTheEnv) {
+  auto model = std::make_shared<const geometry::ColonModel>(geometry::GenerateColon(geometry::NamedColonParams(1), "C1"));
+  env::ColonEnv e(model, env::EnvConfig{});
+  e.Reset(3);
+  OracleConfig steering_config;
+  steering_config.detector_insertion = true;
+  OracleController oracle(OracleConfig{}), steering(steering_config);
+  oracle.Reset(3);
+  steering.Reset(3);
+  EXPECT_EQ(steering.name(), "oracle-steering");
+  for (int k = 0; k < 200; ++k) {
+    const env::Action a = oracle.ActOn(e), b = steering.ActOn(e);
+    ASSERT_EQ(a.pitch, b.pitch) << "step " << k;
+    ASSERT_EQ(a.yaw, b.yaw) << "step " << k;
+    ASSERT_EQ(b.insertion, env::Action::Insertion::kAuto) << "step " << k;
+    e.Step(a);
+  }
+}
+
+// on a real colon the paper's rule (advance only while the lumen is
+// detected) stops even the oracle's steering early; advancing all the time,
+// the same steering reaches the caecum
+TEST(OracleTest, OnTheRealColonCt00060SteeringAloneNeedsTheTipToAdvance) {
+  const auto model = RealColon("ct00060.stl");
+  if (!model) GTEST_SKIP() << "no ../shared/data/ct00060.stl";
+  OracleConfig steering_config;
+  steering_config.detector_insertion = true;
+  env::EnvConfig paper_rule;
+  paper_rule.horizon_steps = 3000;
+  env::ColonEnv e(model, paper_rule);
+  e.Reset(2);
+  OracleController steering(steering_config);
+  steering.Reset(2);
+  while (!e.IsDone()) e.Step(steering.ActOn(e));
+  EXPECT_LT(e.info().max_progress, 0.3);
+
+  env::EnvConfig advancing;
+  advancing.insertion_needs_lumen = false;
+  env::ColonEnv a(model, advancing);
+  a.Reset(2);
+  steering.Reset(2);
+  env::StepResult r;
+  while (!r.done) r = a.Step(steering.ActOn(a));
+  EXPECT_EQ(r.end, env::EndReason::kCaecum) << "progress " << a.info().max_progress;
+  EXPECT_EQ(a.info().wall.perforations, 0);
 }
 
 }  // namespace

@@ -96,7 +96,7 @@ class OracleController : public Controller {
   // it needs the env: with a frame alone it holds still
   env::Action Act(const Image&, const vision::Lumen&) override { return {}; }
   env::Action ActOn(const env::ColonEnv& env) override;
-  std::string name() const override { return "oracle"; }
+  std::string name() const override { return config_.detector_insertion ? "oracle-steering" : "oracle"; }
 
  private:
   OracleConfig config_;
