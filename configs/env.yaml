@@ -6,7 +6,7 @@ env:
   control_hz: 30                # Hz, control and camera rate (paper: 30 fps)
   horizon_steps: 10000          # steps, episode length limit (paper)
   insertion_mm_s: 10            # mm/s, forward speed while the lumen is detected (paper)
-  insertion_needs_lumen: true   # -, insert only while the lumen is detected (paper); false: always (oracle runs)
+  insertion_needs_lumen: true   # -, insert only while the lumen is detected (paper); false: always, the advancing task (DVC_gen, configs/randomized_advancing.yaml)
   rotation_deg_s: 30            # deg/s, tip rotation of an action +-1 (ours)
   caecum_margin_mm: 70          # mm, caecum reached once the tip is in it: the last 70 mm, the generated colons' caecum segment (ours; 30 asked for the dead-end pole, where no lumen is left to see and the paper's insertion rule stops)
   start_arc_mm: 40              # mm, reset puts the tip this far along the centreline (ours)

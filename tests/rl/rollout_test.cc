@@ -47,16 +47,24 @@ TEST(GaeTest, MatchesAHandComputedExample) {
 // a truncated episode's final value is the policy's value of the env's last
 // observation under the memory the episode reached, recomputed here by
 // replaying env 1's episode step by step on its own
-TEST(RolloutCollectorTest, TruncatedEpisodeBootstrapsFromItsFinalState) {
-  auto model = std::make_shared<const geometry::ColonModel>(
-      geometry::GenerateColon(geometry::NamedColonParams(0), "C0"));
-  env::EnvConfig ec;
-  ec.image_size = 64;
-  ec.horizon_steps = 5;  // both envs are truncated after step 4
+// C0, and a small network on 64 px frames
+std::shared_ptr<const geometry::ColonModel> C0() {
+  return std::make_shared<const geometry::ColonModel>(geometry::GenerateColon(geometry::NamedColonParams(0), "C0"));
+}
+nn::NetConfig SmallNet() {
   nn::NetConfig nc;
   nc.input_size = 64;
   nc.hidden = 12;
   nc.lstm = 10;
+  return nc;
+}
+
+TEST(RolloutCollectorTest, TruncatedEpisodeBootstrapsFromItsFinalState) {
+  auto model = C0();
+  env::EnvConfig ec;
+  ec.image_size = 64;
+  ec.horizon_steps = 5;  // both envs are truncated after step 4
+  const nn::NetConfig nc = SmallNet();
   nn::Net net(nc);
   net.InitParams(4);
   const uint64_t run_seed = 7;
@@ -114,14 +122,10 @@ TEST(RolloutCollectorTest, TruncatedEpisodeBootstrapsFromItsFinalState) {
 // with a teacher, each step's teacher action is what an oracle following the
 // same episode answers in that state, as branch indices; without, none
 TEST(RolloutCollectorTest, TeacherActionsAreTheOraclesInTheStatesThePolicyReached) {
-  auto model = std::make_shared<const geometry::ColonModel>(
-      geometry::GenerateColon(geometry::NamedColonParams(0), "C0"));
+  auto model = C0();
   env::EnvConfig ec;
   ec.image_size = 64;
-  nn::NetConfig nc;
-  nc.input_size = 64;
-  nc.hidden = 12;
-  nc.lstm = 10;
+  const nn::NetConfig nc = SmallNet();
   nn::Net net(nc);
   net.InitParams(4);
   const uint64_t run_seed = 7;

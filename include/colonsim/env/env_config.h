@@ -28,7 +28,7 @@ struct EnvConfig {
   double control_hz = 30.0;           // control and camera rate (paper: 30 fps)
   int horizon_steps = 10000;          // episode length limit (paper)
   double insertion_mm_s = 10.0;       // forward speed while the lumen is detected (paper)
-  bool insertion_needs_lumen = true;  // insert only while the lumen is detected (paper); false: always (oracles, tests)
+  bool insertion_needs_lumen = true;  // insert only while the lumen is detected (paper); false: always, the advancing task (ours)
   double rotation_deg_s = 30.0;       // tip rotation rate of an action of +-1 (ours)
   // ------------------------------ episode ends -------------------------------
   double caecum_margin_mm = 70.0;     // reached once the tip is in the caecum, this close to the pole (ours)
