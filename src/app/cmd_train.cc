@@ -78,8 +78,9 @@ double CurveMetric(const rl::CurveRow& r, const std::string& metric) {
   if (metric == "perforations") return r.perforations;
   if (metric == "episode_length") return r.episode_length;
   if (metric == "entropy") return r.entropy;
+  if (metric == "teacher_loss") return r.teacher_loss;
   throw Error("curves: unknown metric '" + metric +
-              "'; choose success, reward, progress, perforations, episode_length or entropy");
+              "'; choose success, reward, progress, perforations, episode_length, entropy or teacher_loss");
 }
 
 void PlotRunCurves(const std::vector<std::string>& run_dirs, const std::string& metric,
@@ -111,7 +112,7 @@ void AddCurvesCommand(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* c = app.add_subcommand("curves", "Draw one learning-curve metric of several runs on one chart");
   c->add_option("runs", a->runs, "run folders of `colonsim train`")->required();
-  c->add_option("--metric", a->metric, "success | reward | progress | perforations | episode_length | entropy")
+  c->add_option("--metric", a->metric, "success | reward | progress | perforations | episode_length | entropy | teacher_loss")
       ->capture_default_str();
   c->add_option("--out", a->out, "PNG file")->required();
   c->callback([a] {
