@@ -279,5 +279,30 @@ TEST_F(TrainerTest, TeacherTermPullsThePolicyTowardsTheOracle) {
   for (const auto& r : ReadCurve((dir_ / "plain" / "learning_curve.csv").string())) EXPECT_EQ(r.teacher_loss, 0.0);
 }
 
+// a run whose curve was written before a column was added resumes: its old
+// rows read that column as NaN, the new rows carry it
+TEST_F(TrainerTest, ResumesARunWhoseCurveLacksANewerColumn) {
+  TrainOptions o = Options("old");
+  o.max_steps = 512;  // the tiny config's first checkpoint
+  Train(o, nullptr, nullptr);
+  const fs::path csv = dir_ / "old" / "learning_curve.csv";
+  std::ifstream in(csv);
+  std::string old_format, line;
+  while (std::getline(in, line)) old_format += line.substr(0, line.rfind(',')) + "\n";  // drop teacher_loss
+  in.close();
+  std::ofstream(csv) << old_format;
+  o.max_steps = -1;
+  o.resume = true;
+  Train(o, nullptr, nullptr);
+  const auto rows = ReadCurve(csv.string());
+  ASSERT_EQ(rows.size(), 8u);
+  for (const auto& r : rows)
+    if (r.steps <= 512) {
+      EXPECT_TRUE(std::isnan(r.teacher_loss)) << r.steps;
+    } else {
+      EXPECT_EQ(r.teacher_loss, 0.0) << r.steps;
+    }
+}
+
 }  // namespace
 }  // namespace colonsim::rl
