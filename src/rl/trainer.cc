@@ -409,7 +409,8 @@ void Trainer::RunSegment(const Stage& stage, TrainProgress* progress) {
   env::VecEnv envs(stage_colons_[state_.stage], cfg_.env, ppo.num_envs, pool_,
                    RankEnvSeed(ppo.seed, state_.stage, state_.segment, ranks_.rank()));
   RolloutCollector collector(&envs, &net_, 0);
-  if (ppo.teacher_coef > 0) collector.SetTeacher(cfg_.teacher);
+  // the teacher only while its weight is not yet 0
+  if (ppo.teacher_coef > 0 && state_.steps < ppo.teacher_until * total_) collector.SetTeacher(cfg_.teacher);
   collector.set_rng_state(state_.collect_rng);
   collector.Restart();
   const int64_t segment_start = state_.steps;
