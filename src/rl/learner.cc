@@ -19,6 +19,10 @@ double Scheduled(Schedule s, double start, double floor, double progress) {
   return std::max(floor, start + (floor - start) * std::clamp(progress, 0.0, 1.0));
 }
 
+double TeacherCoef(const PpoConfig& c, double progress) {
+  return c.teacher_coef * std::max(0.0, 1.0 - progress / c.teacher_until);
+}
+
 Learner::Learner(nn::Net* net, const PpoConfig& config, const Collective* ranks)
     : net_(net), config_(config), ranks_(ranks ? ranks : &kOneRank), adam_(net->buffer_size()) {}
 
@@ -45,7 +49,7 @@ UpdateStats Learner::Update(const RolloutBuffer& buf, double progress, std::mt19
   st.learning_rate = Scheduled(config_.lr_schedule, config_.learning_rate, 1e-10, progress);
   st.entropy_coef = Scheduled(config_.entropy_schedule, config_.entropy_coef, 1e-5, progress);
   st.clip_epsilon = Scheduled(config_.clip_schedule, config_.clip_epsilon, 0.1, progress);
-  st.teacher_coef = config_.teacher_coef * std::max(0.0, 1.0 - progress / config_.teacher_until);
+  st.teacher_coef = TeacherCoef(config_, progress);
   const PpoCoefs coefs{st.clip_epsilon, config_.value_coef, st.entropy_coef, st.teacher_coef};
 
   NormalizeAdvantages(buf);

@@ -410,7 +410,7 @@ void Trainer::RunSegment(const Stage& stage, TrainProgress* progress) {
                    RankEnvSeed(ppo.seed, state_.stage, state_.segment, ranks_.rank()));
   RolloutCollector collector(&envs, &net_, 0);
   // the teacher only while its weight is not yet 0
-  if (ppo.teacher_coef > 0 && state_.steps < ppo.teacher_until * total_) collector.SetTeacher(cfg_.teacher);
+  if (TeacherCoef(ppo, static_cast<double>(state_.steps) / total_) > 0) collector.SetTeacher(cfg_.teacher);
   collector.set_rng_state(state_.collect_rng);
   collector.Restart();
   const int64_t segment_start = state_.steps;

@@ -30,6 +30,9 @@ struct UpdateStats {
 // the value of a schedule at `progress` in [0, 1] of the run: ML-Agents'
 // linear decay goes from `start` to `floor`
 double Scheduled(Schedule s, double start, double floor, double progress);
+// the teacher term's weight at `progress`: ppo.teacher_coef falling
+// linearly to 0 at ppo.teacher_until of the run
+double TeacherCoef(const PpoConfig& config, double progress);
 
 class Learner {
  public:
