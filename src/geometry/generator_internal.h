@@ -41,23 +41,39 @@ inline constexpr int kLumenSegments = 8;
 // (the inner wall of a tighter bend would fold through itself)
 inline constexpr double kBendRadiusShare = 0.85;
 
+// the cross-section's harmonics of inward deformation: 1 puts the lumen off
+// the centreline, 2 flattens it, 3 makes it triangular
+inline constexpr int kLobes = 3;
+
+// one harmonic along the colon: its largest share of the radius, which its
+// amplitude swings up to and back (0 to share) over amp_wavelength_mm, and
+// its angle about the centreline, turning once per turn_wavelength_mm (signed)
+struct Lobe {
+  double share = 0, amp_wavelength_mm = 1, amp_phase = 0, turn_wavelength_mm = 1, angle0 = 0;
+};
+
 // per segment: rest radius and haustral fold spacing (mm, 0: no folds); one
-// haustral fold depth (mm)
+// haustral fold depth (mm); the cross-section's harmonics (none: circular)
 struct LumenDesign {
   std::array<double, kLumenSegments> radius_mm{}, fold_spacing_mm{};
   double fold_depth_mm = 0;
+  std::array<Lobe, kLobes> lobes{};
 };
 
-// per 1 mm station: wall radius, fold depth and haustral period (mm)
+// per 1 mm station: wall radius, fold depth and haustral period (mm); each
+// harmonic's share of the radius taken inwards and its angle (rad) on the
+// sweep's frame
 struct LumenProfile {
   std::vector<double> radius_mm, fold_mm, period_mm;
+  std::vector<std::array<double, kLobes>> lobe_share, lobe_angle;
 };
 
 // the segments' radii blended over 40 mm at each of the 8 landmarks, capped
 // at kBendRadiusShare of the local radius of curvature and at half the
 // distance to other passes of the tube less `clearance_mm`, smoothed without
-// exceeding the caps; fold depth kept to radius - min_radius_mm. False when
-// the lumen somewhere cannot stay min_radius_mm (+1 mm) wide.
+// exceeding the caps; the harmonics take at most 60% of radius -
+// min_radius_mm, fold depth the rest. False when the lumen somewhere cannot
+// stay min_radius_mm (+1 mm) wide.
 bool BuildLumenProfile(const Centerline& c, const std::vector<Landmark>& marks, const LumenDesign& d,
                       double min_radius_mm, double clearance_mm, LumenProfile* out);
 
@@ -82,8 +98,9 @@ void FollowArcs(const Centerline& from, const Centerline& to, std::vector<double
 
 // rings of `ring_vertices` every `ring_step_mm` swept along the centreline on
 // a rotation-minimising frame, with haustral folds (a ridge of `fold_mm`
-// every haustral period, crescents between the three taeniae) and taeniae,
-// joined into a tube; returns the frame's normal at the last ring
+// every haustral period, crescents between the three taeniae), taeniae and
+// the profile's harmonics, joined into a tube; returns the frame's normal at
+// the last ring
 Eigen::Vector3d SweepLumen(const Centerline& cl, const LumenProfile& pr, double ring_step_mm, int ring_vertices,
                           Mesh* mesh);
 

@@ -155,6 +155,28 @@ Design Draw(const RealisticParams& p, Rng& rng) {
   return d;
 }
 
+// the cross-section's harmonics, from their own stream of the seed so the
+// path a seed draws does not depend on them. Shares up to 0.3 (off-centre),
+// 0.5 (flattened) and 0.3 (triangular): insufflated CT colons are seldom
+// round, flattened against the spine, triangular between the taeniae,
+// their lumen off the centreline at folds and bends (ours, from the three
+// real colons' views); each swings over 80-300 mm and turns once per
+// 150-600 mm either way
+std::array<internal::Lobe, internal::kLobes> DrawLobes(uint64_t seed) {
+  constexpr double kShareHi[internal::kLobes] = {0.3, 0.5, 0.3};
+  Rng rng(seed * 0x9E3779B97F4A7C15ull + 11);
+  std::array<internal::Lobe, internal::kLobes> lobes;
+  for (int m = 0; m < internal::kLobes; ++m) {
+    internal::Lobe& l = lobes[m];
+    l.share = Uniform(rng, 0.3, 1.0) * kShareHi[m];
+    l.amp_wavelength_mm = Uniform(rng, 80, 300);
+    l.amp_phase = Uniform(rng, 0, 2 * M_PI);
+    l.turn_wavelength_mm = (Uniform(rng, 0, 1) < 0.5 ? -1 : 1) * Uniform(rng, 150, 600);
+    l.angle0 = Uniform(rng, 0, 2 * M_PI);
+  }
+  return lobes;
+}
+
 // length of the filleted polyline through `k`
 double PathLength(const std::vector<Corner>& k) {
   std::vector<double> arcs;
@@ -427,13 +449,13 @@ struct Path {
 };
 
 // the path of one draw: the layout filleted, kinked, its tight bends
-// relaxed, its passes pushed apart to a lumen of min_radius_mm + 5 mm each
+// relaxed, its passes pushed apart to a lumen of pass_radius_mm each
 // and clearance_mm between them; laid out again with its length corrected
 // (secant steps on the correction) until within 2% of the design's, the
 // closest of six passes kept. `rng` ends where the draw's layout left it.
 Path TracePath(const Design& d, int draw, const RealisticParams& params, Rng& rng) {
   const double min_bend_mm = (params.min_radius_mm + 2.0) / internal::kBendRadiusShare;
-  const double gap_mm = 2 * (params.min_radius_mm + 5.0) + params.clearance_mm;
+  const double gap_mm = 2 * params.pass_radius_mm + params.clearance_mm;
   // as BuildLumenProfile pairs stations: 1.2 pi times a 20 mm lumen radius
   const double exclusion_mm = 1.2 * M_PI * 20.0;
   const Rng start = rng;
@@ -499,7 +521,8 @@ ColonModel GenerateRealisticColon(const RealisticParams& params, const std::stri
   // the design (length, flexure rate, radii, folds) is drawn once; a shape
   // that fails is drawn again with the same design, so the accepted colons
   // keep the design's distribution
-  const Design d = Draw(params, rng);
+  Design d = Draw(params, rng);
+  d.tube.lobes = DrawLobes(params.seed);
   Candidate best;
   for (int draw = 0; draw < kMaxDraws; ++draw) {
     Candidate shape;

@@ -75,9 +75,22 @@ bool BuildLumenProfile(const Centerline& c, const std::vector<Landmark>& marks, 
   out->radius_mm = SegmentRadii(stations, marks, d, &out->period_mm);
   CapRadii(c, clearance_mm, &out->radius_mm);
   out->fold_mm.assign(stations, 0.0);
+  out->lobe_share.assign(stations, {});
+  out->lobe_angle.assign(stations, {});
   for (int i = 0; i < stations; ++i) {
-    if (out->radius_mm[i] < min_radius_mm + 1.0) return false;
-    out->fold_mm[i] = std::min(d.fold_depth_mm, out->radius_mm[i] - min_radius_mm);
+    const double r = out->radius_mm[i], room_mm = r - min_radius_mm;
+    if (r < min_radius_mm + 1.0) return false;
+    double taken = 0;  // share of the radius the harmonics take at their deepest
+    for (int m = 0; m < kLobes; ++m) {
+      const Lobe& l = d.lobes[m];
+      out->lobe_share[i][m] = l.share * (0.5 + 0.5 * std::sin(2 * M_PI * i / l.amp_wavelength_mm + l.amp_phase));
+      out->lobe_angle[i][m] = l.angle0 + 2 * M_PI * i / l.turn_wavelength_mm;
+      taken += out->lobe_share[i][m];
+    }
+    if (taken * r > 0.6 * room_mm)
+      for (double& a : out->lobe_share[i]) a *= 0.6 * room_mm / (taken * r);
+    taken = std::min(taken, 0.6 * room_mm / r);
+    out->fold_mm[i] = std::min(d.fold_depth_mm, room_mm - taken * r);
   }
   return true;
 }
@@ -187,6 +200,8 @@ Vector3d SweepLumen(const Centerline& cl, const LumenProfile& pr, double ring_st
       const double th = 2 * M_PI * k / nr;
       const double taenia = 0.5 + 0.5 * std::cos(3 * (th - 0.004 * s));  // 1 on a taenia, 0 between
       double rr = pr.radius_mm[st] * (1.0 - (per > 0 ? 0.05 * taenia : 0.0));
+      for (int m = 0; m < kLobes; ++m)
+        rr -= pr.radius_mm[st] * pr.lobe_share[st][m] * 0.5 * (1.0 - std::cos((m + 1) * (th - pr.lobe_angle[st][m])));
       rr -= pr.fold_mm[st] * fold * (1.0 - 0.5 * taenia);
       mesh->vertices_mm.push_back((cl.PointAt(s) + rr * (std::cos(th) * nrm + std::sin(th) * bin)).cast<float>());
     }

@@ -1,7 +1,8 @@
-// The realistic family's path steps (src/geometry/generator_tube.cc).
+// The realistic family's path steps and lumen (src/geometry/generator_tube.cc).
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -59,6 +60,44 @@ TEST(SeparatePassesTest, LeavesAPathClearOfItselfAsItIs) {
   double moved = 0;
   for (size_t i = 0; i < std::min(out.size(), same.size()); ++i) moved = std::max(moved, (out[i] - same[i]).norm());
   EXPECT_LT(moved, 0.5);
+}
+
+// a straight 200 mm tube of 20 mm radius without folds, its cross-section
+// flattened by the second harmonic at `share`, constant along it
+std::vector<double> RingRadii(double share, int ring, LumenProfile* pr) {
+  const Centerline cl(std::vector<Vector3d>{{0, 0, 0}, {200, 0, 0}});
+  LumenDesign d;
+  d.radius_mm.fill(20.0);
+  d.lobes[1] = {share, 1e9, M_PI / 2, 1e9, 0.0};  // sin(pi / 2): the whole share everywhere
+  const std::vector<Landmark> marks = {{"rectum", 0.0}};
+  EXPECT_TRUE(BuildLumenProfile(cl, marks, d, 10.0, 4.0, pr));
+  Mesh mesh;
+  SweepLumen(cl, *pr, 2.0, 24, &mesh);
+  std::vector<double> r;
+  for (int k = 0; k < 24; ++k) {
+    const Eigen::Vector3f v = mesh.vertices_mm[ring * 24 + k];
+    r.push_back(std::hypot(v.y(), v.z()));
+  }
+  return r;
+}
+
+TEST(SweepLumenTest, TheSecondHarmonicFlattensTheCrossSection) {
+  LumenProfile pr;
+  const std::vector<double> r = RingRadii(0.2, 50, &pr);
+  // widest across the harmonic's angle, a share narrower a quarter turn round
+  EXPECT_NEAR(r[0], 20.0, 1e-4);
+  EXPECT_NEAR(r[12], 20.0, 1e-4);
+  EXPECT_NEAR(r[6], 16.0, 1e-4);
+  EXPECT_NEAR(r[18], 16.0, 1e-4);
+  EXPECT_NEAR(pr.fold_mm[100], 0.0, 1e-9);
+}
+
+TEST(SweepLumenTest, TheHarmonicsNeverTakeTheLumenBelowItsNarrowest) {
+  LumenProfile pr;
+  // asked for 90% of the radius; 60% of the 10 mm above the narrowest is all it gets
+  const std::vector<double> r = RingRadii(0.9, 50, &pr);
+  EXPECT_NEAR(*std::min_element(r.begin(), r.end()), 20.0 - 6.0, 1e-4);
+  EXPECT_NEAR(pr.lobe_share[100][1], 0.3, 1e-9);
 }
 
 }  // namespace

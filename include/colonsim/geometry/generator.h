@@ -54,6 +54,7 @@ struct RealisticParams {
   double fold_spacing_hi_mm = 40.0;  // haustra 2-4 cm long (Gray's Anatomy)
   double kink_amplitude_mm = 5.0;    // largest local kink, wavelength 20-150 mm (ours)
   double min_radius_mm = 10.0;       // narrowest free lumen: the 14 mm capsule passes (ours)
+  double pass_radius_mm = 15.0;      // passes of the path are pushed apart to hold two lumens this wide (ours)
   double clearance_mm = 4.0;         // gap kept between the walls of neighbouring passes (as insufflation)
 };
 
