@@ -47,6 +47,7 @@ oracle:                         # controller oracle: privileged, certifies a col
   deadband_deg: 3               # deg, leaves smaller angles alone (ours)
   insert_cone_deg: 90           # deg, inserts while the centreline ahead is this close to the view axis: the paper's rule with the true lumen; 90, whenever it lies in front, lets the wall guide the capsule round bends (ours)
   detector_insertion: false     # -, insert by the paper's rule on the detector's lumen, as a policy must (DVC_gen's teacher); its steering alone is privileged (ours)
+  centre_lumen_deg: 0           # deg, centre the detected lumen as the rule-based does while its centre lies this close to the centreline ahead, seen from the camera; 0: never (ours)
 policy:                         # controller policy:PATH (eval, supervise, teleop)
   deterministic: false          # -, act by each branch's most likely action instead of sampling it (ours; ML-Agents samples at inference by default)
 supervision:                    # colonsim supervise / teleop: the paper's protocol (simulated user: supervise)

@@ -9,7 +9,8 @@
 # perforations per episode (mean, most), escapes. Usage:
 #   tools/generalisation.sh OUT [EPISODES] [GENERATED_EPISODES] [CONTROLLERS] [CONFIG]
 # EPISODES per paper and real colon (10), GENERATED_EPISODES per generated
-# colon (2); CONTROLLERS with commas (env: COLONSIM_BIN the binary), e.g.
+# colon (2); CONTROLLERS with commas (env: COLONSIM_BIN the binary, COLONSIM_THREADS
+# the threads, all cores unless set), e.g.
 #   tools/generalisation.sh runs/generalisation 10 2 oracle,policy:assets/policies/dvc_gen.ckpt
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -19,7 +20,7 @@ generated_episodes=${3:-2}
 controllers=${4:-oracle,rule-based,policy:assets/policies/dvc_c0.ckpt,policy:assets/policies/dvc_c0_c1.ckpt,policy:assets/policies/dvc_gen.ckpt}
 config=${5:-configs/randomized.yaml}
 bin=${COLONSIM_BIN:-build/src/app/colonsim}
-threads=$(nproc)
+threads=${COLONSIM_THREADS:-$(nproc)}
 data=../shared/data
 named=C0,C1,C2,C3,$data/ct00090.ply,$data/ct00020.ply,$data/ct00060.stl
 generated=$(seq -s, -f 'gen:realistic:%g' 5000 5019)

@@ -35,6 +35,7 @@ OracleConfig OracleFromConfig(const Config& cfg) {
   c.deadband_deg = cfg.GetDouble("deadband_deg", c.deadband_deg, 0, 45);
   c.insert_cone_deg = cfg.GetDouble("insert_cone_deg", c.insert_cone_deg, 1, 90);
   c.detector_insertion = cfg.GetBool("detector_insertion", c.detector_insertion);
+  c.centre_lumen_deg = cfg.GetDouble("centre_lumen_deg", c.centre_lumen_deg, 0, 90);
   return c;
 }
 
@@ -61,6 +62,30 @@ env::Action SteerAtCenterline(const env::ColonEnv& env, double lookahead_mm, dou
   return SteerAt(info.tip, cl.PointAt(std::min(info.arc_mm + lookahead_mm, cl.length_mm())), deadband_deg);
 }
 
+namespace {
+
+// whether the detector sees a lumen whose centre, seen from the camera, lies
+// within `max_deg` of the centreline 40 mm past the camera: the way on, not
+// a dark fold beside it
+bool LumenLiesAhead(const env::ColonEnv& env, double max_deg) {
+  constexpr double kSightMm = 40;  // a lumen in view lies a few centimetres on (ours)
+  const auto& cl = env.model().centerline;
+  const Eigen::Vector3d target_mm = cl.PointAt(std::min(env.info().arc_mm + kSightMm, cl.length_mm()));
+  const vision::Lumen& lumen = env.info().lumen;
+  if (!lumen.detected) return false;
+  const Image& frame = env.observation();
+  const geometry::Pose& camera = env.info().tip;
+  // the pinhole ray through the lumen's centre
+  const double f_px = 0.5 * frame.width / std::tan(0.5 * env.config().camera.fov_deg * M_PI / 180.0);
+  const Eigen::Vector3d ray = camera.Forward() + (lumen.center_px.x() - 0.5 * (frame.width - 1)) / f_px * camera.Right() +
+                              (lumen.center_px.y() - 0.5 * (frame.height - 1)) / f_px * camera.Down();
+  const Eigen::Vector3d to_target = target_mm - camera.position_mm;
+  const double cos_apart = ray.normalized().dot(to_target.normalized());
+  return std::acos(std::clamp(cos_apart, -1.0, 1.0)) <= max_deg * M_PI / 180.0;
+}
+
+}  // namespace
+
 env::Action OracleController::ActOn(const env::ColonEnv& env) {
   constexpr int kTrackWindow = 6;  // segments (a CT centreline: ~1 mm each) searched around the last one
   const auto& cl = env.model().centerline;
@@ -83,6 +108,10 @@ env::Action OracleController::ActOn(const env::ColonEnv& env) {
   // the centreline ahead lies within the view's central cone
   const Eigen::Vector3d d = target - body.position_mm;
   const double off_deg = std::acos(std::clamp(d.normalized().dot(body.Forward()), -1.0, 1.0)) * 180.0 / M_PI;
+  if (config_.centre_lumen_deg > 0 && LumenLiesAhead(env, config_.centre_lumen_deg)) {
+    const env::Action c = centring_.Act(env.observation(), env.info().lumen);
+    a.pitch = c.pitch, a.yaw = c.yaw;
+  }
   a.insertion = off_deg <= config_.insert_cone_deg ? env::Action::Insertion::kPush : env::Action::Insertion::kHold;
   if (config_.detector_insertion) a.insertion = env::Action::Insertion::kAuto;
   return a;

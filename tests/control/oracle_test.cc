@@ -88,6 +88,40 @@ TEST(OracleTest, SteeringAloneTurnsAsTheOracleAndLeavesInsertionToTheEnv) {
   }
 }
 
+TEST(OracleTest, CentringTheLumenSteersAsTheRuleBasedWhereTheWayAheadIsInView) {
+  auto model = std::make_shared<const geometry::ColonModel>(geometry::GenerateColon(geometry::NamedColonParams(1), "C1"));
+  env::EnvConfig advancing;
+  advancing.insertion_needs_lumen = false;
+  env::ColonEnv e(model, advancing);
+  e.Reset(5);
+  OracleConfig centring_config;
+  centring_config.detector_insertion = true;
+  centring_config.centre_lumen_deg = 90;  // every detected lumen in view
+  OracleController plain(OracleConfig{}), centring(centring_config);
+  RuleBasedController rule_based(RuleBasedConfig{});
+  plain.Reset(5);
+  centring.Reset(5);
+  int centred = 0, differs = 0;
+  for (int k = 0; k < 600; ++k) {
+    const env::Action a = centring.ActOn(e), p = plain.ActOn(e);
+    if (e.info().lumen.detected) {
+      const env::Action r = rule_based.Act(e.observation(), e.info().lumen);
+      ASSERT_EQ(a.pitch, r.pitch) << "step " << k;
+      ASSERT_EQ(a.yaw, r.yaw) << "step " << k;
+      ++centred;
+      differs += a.pitch != p.pitch || a.yaw != p.yaw;
+    } else {
+      ASSERT_EQ(a.pitch, p.pitch) << "step " << k;
+      ASSERT_EQ(a.yaw, p.yaw) << "step " << k;
+    }
+    e.Step(a);
+  }
+  EXPECT_GT(centred, 300);
+  EXPECT_GT(differs, 30);  // the two aims part: the lumen's centre in view is not the centreline ahead
+  EXPECT_GT(e.info().max_progress, 0.1);
+  EXPECT_EQ(e.info().wall.perforations, 0);
+}
+
 // on a real colon the paper's rule (advance only while the lumen is
 // detected) stops even the oracle's steering early; advancing all the time,
 // the same steering reaches the caecum

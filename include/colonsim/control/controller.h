@@ -74,6 +74,7 @@ struct OracleConfig {
   double deadband_deg = 3;   // leaves smaller angles alone (ours)
   double insert_cone_deg = 90;  // inserts while the centreline ahead is this close to the view axis; 90: whenever it lies in front, so the wall guides the capsule round a bend instead of the capsule turning on the spot (ours)
   bool detector_insertion = false;  // inserts by the paper's rule on the detector's lumen, as a policy must: its steering alone is privileged (ours)
+  double centre_lumen_deg = 0;  // centres the detected lumen as the rule-based does while its centre lies this close to the centreline ahead, seen from the camera; 0: never (ours)
   bool operator==(const OracleConfig&) const = default;
 };
 // reads an oracle section (keys as in configs/env.yaml)
@@ -88,7 +89,11 @@ env::Action SteerAtCenterline(const env::ColonEnv& env, double lookahead_mm, dou
 // privileged: steers at the centreline ahead of the capsule's centre and inserts under the paper's
 // rule, insert while the lumen is seen, with the true lumen (the centreline
 // ahead near the view axis) instead of the detector's; independent of
-// perception, so its success certifies that the world lets a colon be traversed
+// perception, so its success certifies that the world lets a colon be traversed.
+// With centre_lumen_deg it centres the detected lumen where that lumen is the
+// way on, as the paper's centring reward asks, and steers by the centreline
+// where the view does not show the way (a teacher whose choices the frame
+// explains)
 class OracleController : public Controller {
  public:
   explicit OracleController(const OracleConfig& config) : config_(config) {}
@@ -100,6 +105,7 @@ class OracleController : public Controller {
 
  private:
   OracleConfig config_;
+  RuleBasedController centring_{RuleBasedConfig{}};
   // where along the centreline it is, tracked step by step in a small
   // window: a CT centreline kinks in a wide lumen, so the nearest point of
   // the whole line can jump by centimetres while the tip moves a millimetre
