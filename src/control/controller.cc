@@ -69,10 +69,10 @@ namespace {
 // a dark fold beside it
 bool LumenLiesAhead(const env::ColonEnv& env, double max_deg) {
   constexpr double kSightMm = 40;  // a lumen in view lies a few centimetres on (ours)
-  const auto& cl = env.model().centerline;
-  const Eigen::Vector3d target_mm = cl.PointAt(std::min(env.info().arc_mm + kSightMm, cl.length_mm()));
   const vision::Lumen& lumen = env.info().lumen;
   if (!lumen.detected) return false;
+  const auto& cl = env.model().centerline;
+  const Eigen::Vector3d target_mm = cl.PointAt(std::min(env.info().arc_mm + kSightMm, cl.length_mm()));
   const Image& frame = env.observation();
   const geometry::Pose& camera = env.info().tip;
   // the pinhole ray through the lumen's centre
