@@ -57,7 +57,9 @@ void AddRenderCommand(CLI::App& app) {
                     std::to_string(steps.size() - 1));
       pose.position_mm = steps[a->row].tip_mm;
       pose.orientation = steps[a->row].tip_orientation;
-      arc = model.centerline.Project(pose.position_mm).arc_mm;
+      // the env's own projection, tracked along the way: the nearest point of a
+      // CT centreline can lie on another loop
+      arc = steps[a->row].progress * model.centerline.length_mm();
     }
     const Image& img = renderer.Render(pose, arc);
     // the detector sees what the agent sees: the view at 128 px
