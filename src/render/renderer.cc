@@ -97,6 +97,7 @@ struct Renderer::Impl {
   std::vector<Eigen::Vector3i> triangles;
   internal::ArcOrder order;
   bool have_arcs = false;
+  std::vector<float> vertex_arc;   // mm, per vertex (when have_arcs)
   std::vector<float> interleaved;  // position + normal per vertex
   std::mt19937_64 noise_rng;
   internal::SensorScratch sensor;
@@ -146,6 +147,7 @@ Renderer::Renderer(const geometry::Mesh& mesh, const std::vector<float>& vertex_
   m.triangles = mesh.triangles;
   m.have_arcs = !vertex_arc_mm.empty();
   if (m.have_arcs) {
+    m.vertex_arc = vertex_arc_mm;
     m.order = internal::BuildArcOrder(mesh, vertex_arc_mm);
   } else {
     m.order.indices.reserve(mesh.triangles.size() * 3);
@@ -242,6 +244,36 @@ void Renderer::UpdateVertices(const std::vector<Eigen::Vector3f>& vertices_mm) {
   m.dirty = true;
 }
 
+namespace {
+
+// adds to `ranges` the arc windows of the wall within 15 mm of the camera that
+// [lo_mm, hi_mm] leaves out: where loops of a CT colon touch, a camera pressed
+// between them faces wall whose arcs belong to the other loops, and culling
+// it would show the empty background, which reads as a lumen
+void AddNearWall(const std::vector<float>& vertex_arc, const std::vector<float>& interleaved,
+                 const internal::ArcOrder& order, const Eigen::Vector3f& camera_mm, double lo_mm, double hi_mm,
+                 std::vector<std::pair<int, int>>* ranges) {
+  constexpr float kNearMm = 15.0f, kGapMm = 20.0f, kMarginMm = 10.0f;
+  std::vector<float> arcs;
+  for (size_t v = 0; v < vertex_arc.size(); ++v) {
+    const float a = vertex_arc[v];
+    if (a >= lo_mm && a <= hi_mm) continue;
+    const Eigen::Vector3f p(interleaved[6 * v], interleaved[6 * v + 1], interleaved[6 * v + 2]);
+    if ((p - camera_mm).squaredNorm() < kNearMm * kNearMm) arcs.push_back(a);
+  }
+  std::sort(arcs.begin(), arcs.end());
+  for (size_t i = 0; i < arcs.size();) {
+    size_t j = i;  // arcs[i..j] lie within kGapMm of each other: one window
+    while (j + 1 < arcs.size() && arcs[j + 1] - arcs[j] < kGapMm) ++j;
+    std::pair<int, int> r;
+    order.Range(arcs[i] - kMarginMm, arcs[j] + kMarginMm, &r.first, &r.second);
+    ranges->push_back(r);
+    i = j + 1;
+  }
+}
+
+}  // namespace
+
 const Image& Renderer::Render(const geometry::Pose& camera, double camera_arc_mm) {
   Impl& m = *impl_;
   m.MakeCurrent();
@@ -251,8 +283,8 @@ const Image& Renderer::Render(const geometry::Pose& camera, double camera_arc_mm
                     m.interleaved.data());
     m.dirty = false;
   }
-  int first = 0;
-  int count = static_cast<int>(m.order.indices.size() / 3);
+  // [first, count) triangle ranges to draw
+  std::vector<std::pair<int, int>> ranges = {{0, static_cast<int>(m.order.indices.size() / 3)}};
   if (m.have_arcs && camera_arc_mm >= 0) {
     // the far window goes the way the camera looks along the colon; looking
     // sideways (at the wall) draws the far window both ways
@@ -261,16 +293,20 @@ const Image& Renderer::Render(const geometry::Pose& camera, double camera_arc_mm
     const double ahead = m.config.cull_ahead_mm, behind = m.config.cull_behind_mm;
     const double up = along > -0.3 ? ahead : behind;
     const double down = along < 0.3 ? ahead : behind;
-    m.order.Range(camera_arc_mm - down, camera_arc_mm + up, &first, &count);
+    m.order.Range(camera_arc_mm - down, camera_arc_mm + up, &ranges[0].first, &ranges[0].second);
+    AddNearWall(m.vertex_arc, m.interleaved, m.order, camera.position_mm.cast<float>(), camera_arc_mm - down,
+                camera_arc_mm + up, &ranges);
   }
-  m.last_drawn = count;
+  m.last_drawn = 0;
+  for (const auto& r : ranges) m.last_drawn += r.second;
 
   Eigen::Matrix4f view = ViewMatrix(camera);
   glUniformMatrix4fv(m.u_view, 1, GL_FALSE, view.data());
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  if (count > 0)
-    glDrawElements(GL_TRIANGLES, count * 3, GL_UNSIGNED_INT,
-                   reinterpret_cast<void*>(static_cast<size_t>(first) * 3 * sizeof(uint32_t)));
+  for (const auto& [first, count] : ranges)
+    if (count > 0)
+      glDrawElements(GL_TRIANGLES, count * 3, GL_UNSIGNED_INT,
+                     reinterpret_cast<void*>(static_cast<size_t>(first) * 3 * sizeof(uint32_t)));
   glFinish();
 
   // RGBA bottom-up -> RGB top-down; 4 pixels (12 bytes) per step so the

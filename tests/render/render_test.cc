@@ -198,6 +198,30 @@ TEST(Renderer, CullingKeepsTheImageAndDrawsFewerTriangles) {
   EXPECT_LT(MeanAbsDiff(back_all, back_culled), 1.0);
 }
 
+// where loops of a CT colon touch, wall next to the camera can carry another
+// loop's arc; the arc window must not cull it, or the camera would see the
+// empty background, which the detector takes for a lumen
+TEST(Renderer, WallNextToTheCameraIsDrawnWhateverItsArc) {
+  Tube tube = MakeTube(400, 25, 0, 0.2);
+  std::vector<float> arcs = tube.vertex_arc_mm;
+  for (size_t v = 0; v < arcs.size(); ++v)
+    if (tube.mesh.vertices_mm[v].z() > 150) arcs[v] += 1000;  // as if it bounded a loop 1 m on
+  Renderer as_is(tube.mesh, tube.vertex_arc_mm, 64, 64, CameraConfig());
+  Renderer relabelled(tube.mesh, arcs, 64, 64, CameraConfig());
+  // 12 mm from the wall at arc 160, facing it
+  const geometry::Pose wall = LookAlong(Eigen::Vector3d(13, 0, 160), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0));
+  const Image expected = as_is.Render(wall, 160);
+  const Image& im = relabelled.Render(wall, 160);
+  // lit as the wall with its own arcs is (the vessels, drawn by arc, differ)
+  EXPECT_GT(MeanGrey(im, 31.5, 31.5, 10), 40.0);
+  EXPECT_GT(MeanGrey(im, 31.5, 31.5, 10), 0.7 * MeanGrey(expected, 31.5, 31.5, 10));
+  // farther than 15 mm from that wall, it is culled as before
+  relabelled.Render(AxisPose(tube, 60), 60);
+  const int far = relabelled.last_triangles_drawn();
+  as_is.Render(AxisPose(tube, 60), 60);
+  EXPECT_LT(far, as_is.last_triangles_drawn());
+}
+
 TEST(Renderer, WindingIsDetectedEitherWay) {
   Tube tube = MakeTube(400, 25, 0, 0.2);
   Tube flipped = tube;
