@@ -13,9 +13,8 @@
 # (Schmitt et al. 2018): over the first half of the run the loss also pulls
 # the policy towards the privileged oracle's rotations in the states the
 # policy itself reaches, a pull that fades to the paper's PPO alone. The
-# teacher centres the detected lumen where it is the way on, as the paper's
-# centring reward asks, and steers by the centreline where the view does not
-# show the way.
+# teacher steers by the centreline alone: one that centres the lumen in view
+# teaches the rule-based's short sight (assets/policies/metrics.md).
 ppo:
   num_envs: 4                   # envs stepped together (ours: 2 per core)
   threads: 2                    # threads of the one pool that steps the envs and runs the network and Adam (ours: one per core)
@@ -45,8 +44,6 @@ randomization:
   friction_max: 0.3             # -, capsule-mucosa friction 0..0.3, wet mucosa (ours)
   start_arc_mm: 30              # mm, start 0..30 mm further in (ours)
   start_tilt_deg: 10            # deg, start direction tilted 0..10 deg (ours)
-oracle:
-  centre_lumen_deg: 20          # deg, the teacher centres the detected lumen while its centre lies this close to the centreline 40 mm on (ours; the centreline alone leaves the lumen off-centre, LD 0.3-0.6)
 net:
   input_size: 128               # px (paper)
 stages:

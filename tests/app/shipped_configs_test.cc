@@ -193,9 +193,7 @@ TEST(ShippedConfigsTest, DvcGenYaml) {
   // and its task, the tip always advancing
   randomized.insertion_needs_lumen = false;
   ExpectEnvEq(env::FromConfig(Config::LoadFile(Shipped("randomized_advancing.yaml"))), randomized);
-  control::OracleConfig teacher;
-  teacher.centre_lumen_deg = 20;
-  EXPECT_TRUE(t.teacher == teacher);
+  EXPECT_TRUE(t.teacher == control::OracleConfig{});
   ASSERT_EQ(t.stages.size(), 1u);
   rl::Stage realistic;
   realistic.name = "realistic";
