@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "colonsim/render/view.h"
+
 namespace colonsim::control {
 
 RuleBasedConfig RuleBasedFromConfig(const Config& cfg) {
@@ -76,7 +78,7 @@ bool LumenLiesAhead(const env::ColonEnv& env, double max_deg) {
   const Image& frame = env.observation();
   const geometry::Pose& camera = env.info().tip;
   // the pinhole ray through the lumen's centre
-  const double f_px = 0.5 * frame.width / std::tan(0.5 * env.config().camera.fov_deg * M_PI / 180.0);
+  const double f_px = render::FocalLengthPx(env.config().camera, frame.width);
   const Eigen::Vector3d ray = camera.Forward() + (lumen.center_px.x() - 0.5 * (frame.width - 1)) / f_px * camera.Right() +
                               (lumen.center_px.y() - 0.5 * (frame.height - 1)) / f_px * camera.Down();
   const Eigen::Vector3d to_target = target_mm - camera.position_mm;

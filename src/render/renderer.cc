@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "colonsim/common/error.h"
 #include "colonsim/render/view.h"
@@ -98,6 +100,10 @@ struct Renderer::Impl {
   internal::ArcOrder order;
   bool have_arcs = false;
   std::vector<float> vertex_arc;   // mm, per vertex (when have_arcs)
+  // per-frame scratch, kept so a frame allocates nothing: [first, count)
+  // triangle ranges to draw, arcs of the wall near the camera
+  std::vector<std::pair<int, int>> ranges;
+  std::vector<float> near_arcs;
   std::vector<float> interleaved;  // position + normal per vertex
   std::mt19937_64 noise_rng;
   internal::SensorScratch sensor;
@@ -252,9 +258,10 @@ namespace {
 // it would show the empty background, which reads as a lumen
 void AddNearWall(const std::vector<float>& vertex_arc, const std::vector<float>& interleaved,
                  const internal::ArcOrder& order, const Eigen::Vector3f& camera_mm, double lo_mm, double hi_mm,
-                 std::vector<std::pair<int, int>>* ranges) {
+                 std::vector<float>* near_arcs, std::vector<std::pair<int, int>>* ranges) {
   constexpr float kNearMm = 15.0f, kGapMm = 20.0f, kMarginMm = 10.0f;
-  std::vector<float> arcs;
+  std::vector<float>& arcs = *near_arcs;
+  arcs.clear();
   for (size_t v = 0; v < vertex_arc.size(); ++v) {
     const float a = vertex_arc[v];
     if (a >= lo_mm && a <= hi_mm) continue;
@@ -283,8 +290,8 @@ const Image& Renderer::Render(const geometry::Pose& camera, double camera_arc_mm
                     m.interleaved.data());
     m.dirty = false;
   }
-  // [first, count) triangle ranges to draw
-  std::vector<std::pair<int, int>> ranges = {{0, static_cast<int>(m.order.indices.size() / 3)}};
+  std::vector<std::pair<int, int>>& ranges = m.ranges;
+  ranges.assign(1, {0, static_cast<int>(m.order.indices.size() / 3)});
   if (m.have_arcs && camera_arc_mm >= 0) {
     // the far window goes the way the camera looks along the colon; looking
     // sideways (at the wall) draws the far window both ways
@@ -295,7 +302,7 @@ const Image& Renderer::Render(const geometry::Pose& camera, double camera_arc_mm
     const double down = along < 0.3 ? ahead : behind;
     m.order.Range(camera_arc_mm - down, camera_arc_mm + up, &ranges[0].first, &ranges[0].second);
     AddNearWall(m.vertex_arc, m.interleaved, m.order, camera.position_mm.cast<float>(), camera_arc_mm - down,
-                camera_arc_mm + up, &ranges);
+                camera_arc_mm + up, &m.near_arcs, &ranges);
   }
   m.last_drawn = 0;
   for (const auto& r : ranges) m.last_drawn += r.second;
