@@ -1,7 +1,7 @@
 # Endoscope camera (src/render, render::FromConfig). Lengths in mm, colours linear RGB in [0, 1].
 fov_deg: 90.5            # deg, full field of view across the image width; the authors' Unity scene
 near_mm: 0.4             # mm, near clip plane; the lens lies 0.5 mm behind the nose, so a wall pressed on the dome (>= 0.47 mm away in the view) is never clipped (ours)
-far_mm: 500.0            # mm, far clip plane; beyond cull_ahead_mm nothing is drawn anyway
+far_mm: 300.0            # mm, far clip plane: farther wall is not drawn; lit at (25/300)^2 of full strength it shows black anyway (ours)
 light_ref_mm: 25.0       # mm, distance at which a wall facing the tip is lit at full strength (inverse square beyond); ~ the colon radius
 light_gain: 1.0          # -, exposure multiplier (auto-exposure is not modelled)
 ambient: 0.01            # -, inter-reflected light relative to the tip light (also falls off), keeps grazing walls faintly visible
@@ -25,5 +25,3 @@ vignette_strength: 0.85  # -, darkening at vignette_end; the detector's circular
 sensor_gain: 1.0         # -, output levels x this, clipped at 255: the sensor's exposure (ours; 1 = none)
 blur_deg: 0.0            # deg, Gaussian blur sigma in degrees of view: defocus and motion blur (ours; 0 = sharp, as the authors' Unity camera)
 noise_levels: 0.0        # 8-bit levels, std of Gaussian pixel noise (ours; 0 = none, as the authors' Unity camera)
-cull_ahead_mm: 300.0     # mm of centreline arc drawn ahead of the camera; farther wall is dark (inverse square) anyway
-cull_behind_mm: 40.0     # mm of arc drawn behind the camera (wall beside the lens when it faces the wall)

@@ -50,7 +50,7 @@ void BenchWorld(const BenchArgs& a) {
   int big_frames = 0, hint = 0;
   vision::Lumen lumen;
   r128.UpdateVertices(world.surface_vertices_mm());
-  const Image* frame = &r128.Render(world.tip(), -1.0);
+  const Image* frame = &r128.Render(world.tip());
   const double dt = env_config.dt_s(), rate = env_config.rotation_deg_s * M_PI / 180;
   for (int k = 0; k < a.steps; ++k) {
     env::Action act = driver.Act(*frame, lumen);
@@ -64,7 +64,7 @@ void BenchWorld(const BenchArgs& a) {
     const auto pr = model.centerline.ProjectNear(world.tip().position_mm, hint, 40);
     hint = pr.segment;
     r128.UpdateVertices(world.surface_vertices_mm());
-    frame = &r128.Render(world.tip(), pr.arc_mm);
+    frame = &r128.Render(world.tip());
     const auto t2 = Clock::now();
     lumen = detector.Detect(*frame);
     const auto t3 = Clock::now();
@@ -74,7 +74,7 @@ void BenchWorld(const BenchArgs& a) {
     if (k % 20 == 0) {
       const auto b0 = Clock::now();
       r1024.UpdateVertices(world.surface_vertices_mm());
-      r1024.Render(world.tip(), pr.arc_mm);
+      r1024.Render(world.tip());
       big_ms += Ms(b0, Clock::now());
       ++big_frames;
     }

@@ -61,11 +61,11 @@ void AddRenderCommand(CLI::App& app) {
       // CT centreline can lie on another loop
       arc = steps[a->row].progress * model.centerline.length_mm();
     }
-    const Image& img = renderer.Render(pose, arc);
+    const Image& img = renderer.Render(pose);
     // the detector sees what the agent sees: the view at 128 px
     render::Renderer small(model.mesh, model.vertex_arc_mm, 128, 128, camera);
     vision::LumenDetector detector(lumen_config);
-    const Image& small_img = small.Render(pose, arc);
+    const Image& small_img = small.Render(pose);
     const vision::Lumen lumen = detector.Detect(small_img);
     if (a->overlay) {
       char where[64];  // the fraction of the centreline the view is at

@@ -97,7 +97,7 @@ void ColonEnv::Observe() {
   info_.wall = world_.wall();
   UpdateProgress();
   renderer_.UpdateVertices(world_.surface_vertices_mm());
-  observation_ = &renderer_.Render(info_.tip, info_.arc_mm);
+  observation_ = &renderer_.Render(info_.tip);
   info_.lumen = detector_.Detect(*observation_);
 }
 
@@ -156,7 +156,7 @@ const Image& ColonEnv::RenderView(int size) {
     view_renderer_->SetConfig(domain_.camera, ~domain_.noise_seed);
   }
   view_renderer_->UpdateVertices(world_.surface_vertices_mm());
-  return view_renderer_->Render(info_.tip, info_.arc_mm);
+  return view_renderer_->Render(info_.tip);
 }
 
 }  // namespace colonsim::env

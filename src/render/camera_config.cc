@@ -35,8 +35,6 @@ CameraConfig FromConfig(const Config& cfg) {
   c.sensor_gain = cfg.GetDouble("sensor_gain", c.sensor_gain, 0.05, 20.0);
   c.blur_deg = cfg.GetDouble("blur_deg", c.blur_deg, 0.0, 10.0);
   c.noise_levels = cfg.GetDouble("noise_levels", c.noise_levels, 0.0, 100.0);
-  c.cull_ahead_mm = cfg.GetDouble("cull_ahead_mm", c.cull_ahead_mm, 10.0, 1e5);
-  c.cull_behind_mm = cfg.GetDouble("cull_behind_mm", c.cull_behind_mm, 0.0, 1e5);
   return c;
 }
 

@@ -6,31 +6,6 @@
 
 namespace colonsim::render::internal {
 
-void ArcOrder::Range(double lo_mm, double hi_mm, int* first, int* count) const {
-  auto lo = std::lower_bound(triangle_arc_mm.begin(), triangle_arc_mm.end(), lo_mm);
-  auto hi = std::upper_bound(lo, triangle_arc_mm.end(), hi_mm);
-  *first = static_cast<int>(lo - triangle_arc_mm.begin());
-  *count = static_cast<int>(hi - lo);
-}
-
-Eigen::Vector3f ArcOrder::TangentAt(double arc_mm) const {
-  const int n = static_cast<int>(bin_valid.size());
-  if (n < 2) return Eigen::Vector3f::Zero();
-  int b = std::clamp(static_cast<int>((arc_mm - min_arc_mm) / kBinMm), 0, n - 1);
-  // nearest valid bins on either side, up to 3 bins away
-  int a = -1, c = -1;
-  for (int k = b - 1; k >= std::max(0, b - 3); --k)
-    if (bin_valid[k]) { a = k; break; }
-  for (int k = b + 1; k <= std::min(n - 1, b + 3); ++k)
-    if (bin_valid[k]) { c = k; break; }
-  if (a < 0 && bin_valid[b]) a = b;
-  if (c < 0 && bin_valid[b]) c = b;
-  if (a < 0 || c < 0 || a == c) return Eigen::Vector3f::Zero();
-  Eigen::Vector3f t = bin_centroid_mm[c] - bin_centroid_mm[a];
-  float len = t.norm();
-  return len > 1e-6f ? Eigen::Vector3f(t / len) : Eigen::Vector3f::Zero();
-}
-
 ArcOrder BuildArcOrder(const geometry::Mesh& mesh, const std::vector<float>& vertex_arc_mm) {
   ArcOrder order;
   const auto& tris = mesh.triangles;
@@ -42,11 +17,8 @@ ArcOrder BuildArcOrder(const geometry::Mesh& mesh, const std::vector<float>& ver
   std::iota(perm.begin(), perm.end(), 0u);
   std::stable_sort(perm.begin(), perm.end(), [&](uint32_t a, uint32_t b) { return arc[a] < arc[b]; });
   order.indices.reserve(tris.size() * 3);
-  order.triangle_arc_mm.reserve(tris.size());
-  for (uint32_t t : perm) {
+  for (uint32_t t : perm)
     for (int k = 0; k < 3; ++k) order.indices.push_back(static_cast<uint32_t>(tris[t][k]));
-    order.triangle_arc_mm.push_back(arc[t]);
-  }
 
   if (vertex_arc_mm.empty()) return order;
   auto [mn, mx] = std::minmax_element(vertex_arc_mm.begin(), vertex_arc_mm.end());
@@ -92,6 +64,19 @@ int WallOrientation(const geometry::Mesh& mesh, const std::vector<float>& vertex
     return 0;
   }
   return volume > 0 ? 1 : (volume < 0 ? -1 : 0);
+}
+
+void BoundChunks(const std::vector<uint32_t>& indices, const std::vector<float>& interleaved,
+                 std::vector<Eigen::AlignedBox3f>* boxes) {
+  const size_t per_chunk = 3 * kChunkTriangles;
+  boxes->resize((indices.size() + per_chunk - 1) / per_chunk);
+  for (size_t c = 0; c < boxes->size(); ++c) {
+    Eigen::AlignedBox3f& box = (*boxes)[c];
+    box.setEmpty();
+    const size_t end = std::min(indices.size(), (c + 1) * per_chunk);
+    for (size_t i = c * per_chunk; i < end; ++i)
+      box.extend(Eigen::Map<const Eigen::Vector3f>(interleaved.data() + 6 * static_cast<size_t>(indices[i])));
+  }
 }
 
 void InterleavePositionsAndNormals(const std::vector<Eigen::Vector3f>& vertices_mm,

@@ -1,11 +1,12 @@
 // One-time and per-step mesh work of the renderer that needs no GL: triangle
-// order by arc length (so the nearby wall is one contiguous index range),
-// a coarse centreline from the mesh itself (to tell which way the camera
-// looks along the colon), wall orientation and vertex normals.
+// order by arc length (so a run of consecutive triangles is one compact piece
+// of wall), a coarse centreline from the mesh itself (to orient the wall),
+// the bounds of those pieces, and vertex normals.
 #ifndef COLONSIM_SRC_RENDER_MESH_PREP_H_
 #define COLONSIM_SRC_RENDER_MESH_PREP_H_
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
 
@@ -16,17 +17,11 @@ namespace colonsim::render::internal {
 // triangles sorted by the mean arc length of their vertices
 struct ArcOrder {
   std::vector<uint32_t> indices;  // 3 per triangle, in arc order
-  std::vector<float> triangle_arc_mm;  // ascending, one per triangle
   // rest centroid of the vertices in each arc bin (a centreline estimate)
   static constexpr float kBinMm = 10.0f;
   std::vector<Eigen::Vector3f> bin_centroid_mm;
   std::vector<uint8_t> bin_valid;
   float min_arc_mm = 0;
-
-  // [first, first + count) triangles whose arc lies in [lo, hi]
-  void Range(double lo_mm, double hi_mm, int* first, int* count) const;
-  // unit direction of increasing arc near `arc_mm`; zero if unknown
-  Eigen::Vector3f TangentAt(double arc_mm) const;
 };
 
 // `vertex_arc_mm` must have one entry per vertex
@@ -37,6 +32,13 @@ ArcOrder BuildArcOrder(const geometry::Mesh& mesh, const std::vector<float>& ver
 // bins when given (works for open tubes), else the signed volume.
 int WallOrientation(const geometry::Mesh& mesh, const std::vector<float>& vertex_arc_mm,
                     const ArcOrder* order);
+
+// the draw order in chunks of kChunkTriangles consecutive triangles (the last
+// one shorter): the box bounding each chunk's vertices in `interleaved`
+// (position + normal per vertex), one box per chunk
+constexpr int kChunkTriangles = 64;
+void BoundChunks(const std::vector<uint32_t>& indices, const std::vector<float>& interleaved,
+                 std::vector<Eigen::AlignedBox3f>* boxes);
 
 // writes interleaved position (3 floats) and area-weighted normal (3 floats)
 // per vertex into `out` (6 * vertices floats)

@@ -86,6 +86,13 @@ Eigen::Matrix4f ProjectionMatrix(const CameraConfig& c, int width, int height) {
 
 }  // namespace
 
+// triangles [first, first + count) of the draw order, the nearest of them
+// this far from the camera (squared)
+struct DrawRange {
+  int first = 0, count = 0;
+  float nearest_mm2 = 0;
+};
+
 struct Renderer::Impl {
   CameraConfig config;
   int width = 0, height = 0;
@@ -98,13 +105,11 @@ struct Renderer::Impl {
 
   std::vector<Eigen::Vector3i> triangles;
   internal::ArcOrder order;
-  bool have_arcs = false;
-  std::vector<float> vertex_arc;   // mm, per vertex (when have_arcs)
-  // per-frame scratch, kept so a frame allocates nothing: [first, count)
-  // triangle ranges to draw, arcs of the wall near the camera
-  std::vector<std::pair<int, int>> ranges;
-  std::vector<float> near_arcs;
   std::vector<float> interleaved;  // position + normal per vertex
+  std::vector<Eigen::AlignedBox3f> chunk_boxes;  // of the wall as it is now (internal::BoundChunks)
+  // per-frame scratch, kept so a frame allocates nothing: the runs of
+  // triangles to draw, at most one per chunk
+  std::vector<DrawRange> ranges;
   std::mt19937_64 noise_rng;
   internal::SensorScratch sensor;
   bool dirty = true;
@@ -151,9 +156,8 @@ Renderer::Renderer(const geometry::Mesh& mesh, const std::vector<float>& vertex_
   m.rgba.assign(static_cast<size_t>(width) * height * 4, 0);
   m.image.Resize(width, height);
   m.triangles = mesh.triangles;
-  m.have_arcs = !vertex_arc_mm.empty();
-  if (m.have_arcs) {
-    m.vertex_arc = vertex_arc_mm;
+  const bool have_arcs = !vertex_arc_mm.empty();
+  if (have_arcs) {
     m.order = internal::BuildArcOrder(mesh, vertex_arc_mm);
   } else {
     m.order.indices.reserve(mesh.triangles.size() * 3);
@@ -161,8 +165,10 @@ Renderer::Renderer(const geometry::Mesh& mesh, const std::vector<float>& vertex_
       for (int k = 0; k < 3; ++k) m.order.indices.push_back(static_cast<uint32_t>(t[k]));
   }
   const int orientation =
-      internal::WallOrientation(mesh, vertex_arc_mm, m.have_arcs ? &m.order : nullptr);
+      internal::WallOrientation(mesh, vertex_arc_mm, have_arcs ? &m.order : nullptr);
   internal::InterleavePositionsAndNormals(mesh.vertices_mm, mesh.triangles, &m.interleaved);
+  internal::BoundChunks(m.order.indices, m.interleaved, &m.chunk_boxes);
+  m.ranges.reserve(m.chunk_boxes.size());
 
   const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24,
                          OSMESA_STENCIL_BITS, 0, OSMESA_ACCUM_BITS, 0,
@@ -247,41 +253,49 @@ void Renderer::UpdateVertices(const std::vector<Eigen::Vector3f>& vertices_mm) {
     throw Error("render: UpdateVertices got " + std::to_string(vertices_mm.size()) +
                 " vertices for a mesh of " + std::to_string(m.interleaved.size() / 6));
   internal::InterleavePositionsAndNormals(vertices_mm, m.triangles, &m.interleaved);
+  internal::BoundChunks(m.order.indices, m.interleaved, &m.chunk_boxes);
   m.dirty = true;
 }
 
 namespace {
 
-// adds to `ranges` the arc windows of the wall within 15 mm of the camera that
-// [lo_mm, hi_mm] leaves out: where loops of a CT colon touch, a camera pressed
-// between them faces wall whose arcs belong to the other loops, and culling
-// it would show the empty background, which reads as a lumen
-void AddNearWall(const std::vector<float>& vertex_arc, const std::vector<float>& interleaved,
-                 const internal::ArcOrder& order, const Eigen::Vector3f& camera_mm, double lo_mm, double hi_mm,
-                 std::vector<float>* near_arcs, std::vector<std::pair<int, int>>* ranges) {
-  constexpr float kNearMm = 15.0f, kGapMm = 20.0f, kMarginMm = 10.0f;
-  std::vector<float>& arcs = *near_arcs;
-  arcs.clear();
-  for (size_t v = 0; v < vertex_arc.size(); ++v) {
-    const float a = vertex_arc[v];
-    if (a >= lo_mm && a <= hi_mm) continue;
-    const Eigen::Vector3f p(interleaved[6 * v], interleaved[6 * v + 1], interleaved[6 * v + 2]);
-    if ((p - camera_mm).squaredNorm() < kNearMm * kNearMm) arcs.push_back(a);
+// the chunks of wall that can show from `camera`: within the cone that holds
+// the view and short of the far plane, as runs of consecutive triangles,
+// nearest first (the near wall hides the rest before it is shaded)
+void VisibleRanges(const std::vector<Eigen::AlignedBox3f>& boxes, int triangles, const geometry::Pose& camera,
+                   const CameraConfig& config, int width, int height, std::vector<DrawRange>* ranges) {
+  const Eigen::Vector3f eye = camera.position_mm.cast<float>(), forward = camera.Forward().cast<float>();
+  const float far2 = static_cast<float>(config.far_mm * config.far_mm);
+  // half-angle of the cone through the image corners
+  const float cone = static_cast<float>(std::atan(0.5 * std::hypot(width, height) / FocalLengthPx(config, width)));
+  ranges->clear();
+  for (size_t c = 0; c < boxes.size(); ++c) {
+    const Eigen::AlignedBox3f& box = boxes[c];
+    const float d2 = box.squaredExteriorDistance(eye);
+    if (d2 > far2) continue;
+    const Eigen::Vector3f to = box.center() - eye;
+    const float dist = to.norm(), radius = 0.5f * box.diagonal().norm();
+    if (dist > radius) {  // the box's bounding sphere, seen from outside
+      const float off_axis = std::acos(std::clamp(to.dot(forward) / dist, -1.0f, 1.0f));
+      if (off_axis - std::asin(radius / dist) > cone) continue;
+    }
+    const int first = static_cast<int>(c) * internal::kChunkTriangles;
+    const int count = std::min(internal::kChunkTriangles, triangles - first);
+    DrawRange* last = ranges->empty() ? nullptr : &ranges->back();
+    if (last != nullptr && last->first + last->count == first) {
+      last->count += count;
+      last->nearest_mm2 = std::min(last->nearest_mm2, d2);
+    } else {
+      ranges->push_back({first, count, d2});
+    }
   }
-  std::sort(arcs.begin(), arcs.end());
-  for (size_t i = 0; i < arcs.size();) {
-    size_t j = i;  // arcs[i..j] lie within kGapMm of each other: one window
-    while (j + 1 < arcs.size() && arcs[j + 1] - arcs[j] < kGapMm) ++j;
-    std::pair<int, int> r;
-    order.Range(arcs[i] - kMarginMm, arcs[j] + kMarginMm, &r.first, &r.second);
-    ranges->push_back(r);
-    i = j + 1;
-  }
+  std::sort(ranges->begin(), ranges->end(),
+            [](const DrawRange& a, const DrawRange& b) { return a.nearest_mm2 < b.nearest_mm2; });
 }
 
 }  // namespace
 
-const Image& Renderer::Render(const geometry::Pose& camera, double camera_arc_mm) {
+const Image& Renderer::Render(const geometry::Pose& camera) {
   Impl& m = *impl_;
   m.MakeCurrent();
   if (m.dirty) {
@@ -290,30 +304,16 @@ const Image& Renderer::Render(const geometry::Pose& camera, double camera_arc_mm
                     m.interleaved.data());
     m.dirty = false;
   }
-  std::vector<std::pair<int, int>>& ranges = m.ranges;
-  ranges.assign(1, {0, static_cast<int>(m.order.indices.size() / 3)});
-  if (m.have_arcs && camera_arc_mm >= 0) {
-    // the far window goes the way the camera looks along the colon; looking
-    // sideways (at the wall) draws the far window both ways
-    const Eigen::Vector3f t = m.order.TangentAt(camera_arc_mm);
-    const double along = t.cast<double>().dot(camera.Forward());
-    const double ahead = m.config.cull_ahead_mm, behind = m.config.cull_behind_mm;
-    const double up = along > -0.3 ? ahead : behind;
-    const double down = along < 0.3 ? ahead : behind;
-    m.order.Range(camera_arc_mm - down, camera_arc_mm + up, &ranges[0].first, &ranges[0].second);
-    AddNearWall(m.vertex_arc, m.interleaved, m.order, camera.position_mm.cast<float>(), camera_arc_mm - down,
-                camera_arc_mm + up, &m.near_arcs, &ranges);
-  }
+  VisibleRanges(m.chunk_boxes, static_cast<int>(m.order.indices.size() / 3), camera, m.config, m.width, m.height, &m.ranges);
   m.last_drawn = 0;
-  for (const auto& r : ranges) m.last_drawn += r.second;
+  for (const DrawRange& r : m.ranges) m.last_drawn += r.count;
 
   Eigen::Matrix4f view = ViewMatrix(camera);
   glUniformMatrix4fv(m.u_view, 1, GL_FALSE, view.data());
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  for (const auto& [first, count] : ranges)
-    if (count > 0)
-      glDrawElements(GL_TRIANGLES, count * 3, GL_UNSIGNED_INT,
-                     reinterpret_cast<void*>(static_cast<size_t>(first) * 3 * sizeof(uint32_t)));
+  for (const DrawRange& r : m.ranges)
+    glDrawElements(GL_TRIANGLES, r.count * 3, GL_UNSIGNED_INT,
+                   reinterpret_cast<void*>(static_cast<size_t>(r.first) * 3 * sizeof(uint32_t)));
   glFinish();
 
   // RGBA bottom-up -> RGB top-down; 4 pixels (12 bytes) per step so the

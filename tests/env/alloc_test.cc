@@ -39,7 +39,7 @@ TEST(EnvAllocTest, StepsDoNotAllocateOfTheirOwn) {
   for (int k = 0; k < kSteps; ++k) env.Step(drive(k));
   env.Reset(1);
   render::Renderer driver(model->mesh, model->vertex_arc_mm, 128, 128, config.camera);
-  driver.Render(env.info().tip, env.info().arc_mm);
+  driver.Render(env.info().tip);
   const double start_arc = env.info().arc_mm;
   long steps = 0, draws = 0;
   for (int k = 0; k < kSteps; ++k) {
@@ -49,7 +49,7 @@ TEST(EnvAllocTest, StepsDoNotAllocateOfTheirOwn) {
     // the step's upload of the wall and its draw, done alone
     before = testing::AllocCount();
     driver.UpdateVertices(model->mesh.vertices_mm);
-    driver.Render(env.info().tip, env.info().arc_mm);
+    driver.Render(env.info().tip);
     draws += testing::AllocCount() - before;
   }
   const double travel = env.info().arc_mm - start_arc;
@@ -67,7 +67,7 @@ TEST(EnvAllocTest, ResetAfterAnEpisodeAllocatesOnlyItsDraw) {
   // a first episode, long enough for several patch rebuilds
   for (int k = 0; k < 120; ++k) env.Step(Action{k % 3 - 1.0, 0, 1});
   render::Renderer driver(model->mesh, model->vertex_arc_mm, 128, 128, EnvConfig{}.camera);
-  driver.Render(env.info().tip, env.info().arc_mm);
+  driver.Render(env.info().tip);
   for (uint64_t seed = 2; seed < 6; ++seed) {
     long before = testing::AllocCount();
     env.Reset(seed);
@@ -76,7 +76,7 @@ TEST(EnvAllocTest, ResetAfterAnEpisodeAllocatesOnlyItsDraw) {
     // Reset does
     before = testing::AllocCount();
     driver.UpdateVertices(model->mesh.vertices_mm);
-    driver.Render(env.info().tip, env.info().arc_mm);
+    driver.Render(env.info().tip);
     const long draw = testing::AllocCount() - before;
     std::printf("seed %d: allocations in Reset %ld, in its view drawn alone %ld\n",
                 static_cast<int>(seed), reset, draw);

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
     const double f = std::stod(argv[a]);
     const double arc = f * colon.centerline.length_mm();
     geometry::Pose pose = render::CenterlineView(colon.centerline, arc);
-    const Image& im = r.Render(pose, arc);
+    const Image& im = r.Render(pose);
     char name[64];
     std::snprintf(name, sizeof(name), "_%03d.png", static_cast<int>(f * 100 + 0.5));
     cv::Mat rgb(im.height, im.width, CV_8UC3, const_cast<uint8_t*>(im.rgb.data())), bgr;
@@ -46,18 +46,11 @@ int main(int argc, char** argv) {
     const int n = size <= 256 ? 300 : 30;
     const double c0 = ThreadCpuMs();
     auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < n; ++i) r.Render(pose, arc);
+    for (int i = 0; i < n; ++i) r.Render(pose);
     const double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     std::printf("at %.2f (arc %.0f mm) %dx%d: %.3f ms/frame wall, %.3f ms thread cpu, %d triangles drawn -> %s%s\n",
                 f, arc, size, size, wall / n, (ThreadCpuMs() - c0) / n, r.last_triangles_drawn(),
                 prefix.c_str(), name);
   }
-  // the full-mesh cost, for comparison with the culled one
-  geometry::Pose pose = render::CenterlineView(colon.centerline, 0.3 * colon.centerline.length_mm());
-  auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < 20; ++i) r.Render(pose, -1);
-  std::printf("no culling %dx%d: %.3f ms/frame, %d triangles\n", size, size,
-              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 20,
-              r.last_triangles_drawn());
   return 0;
 }

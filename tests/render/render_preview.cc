@@ -32,11 +32,11 @@ int main(int argc, char** argv) {
                   {"oblique", s, (tube.Tangent(s) + Eigen::Vector3d(0, 0.8, 0)).normalized()}};
   for (const View& v : views) {
     geometry::Pose pose = render::LookAlong(tube.Point(v.s), v.dir, Eigen::Vector3d(0, 1, 0));
-    const Image& im = r.Render(pose, v.s);
+    const Image& im = r.Render(pose);
     Save(im, out + "/tube_" + v.name + "_" + std::to_string(size) + ".png");
     auto t0 = std::chrono::steady_clock::now();
     const int n = 200;
-    for (int i = 0; i < n; ++i) r.Render(pose, v.s);
+    for (int i = 0; i < n; ++i) r.Render(pose);
     double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / n;
     std::printf("%s %dx%d: %.3f ms/frame, %d triangles drawn\n", v.name, size, size, ms,
                 r.last_triangles_drawn());

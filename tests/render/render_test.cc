@@ -110,7 +110,7 @@ geometry::Pose AxisPose(const Tube& t, double s) {
 TEST(Renderer, LookingDownTheLumenTheDarkestSpotIsCentral) {
   Tube tube = MakeTube(400, 25, 0, 0.2);
   Renderer r(tube.mesh, tube.vertex_arc_mm, 128, 128, CameraConfig());
-  const Image& im = r.Render(AxisPose(tube, 60), 60);
+  const Image& im = r.Render(AxisPose(tube, 60));
   ASSERT_EQ(im.width, 128);
   ASSERT_EQ(im.rgb.size(), 128u * 128 * 3);
   double dark = 0;
@@ -127,11 +127,11 @@ TEST(Renderer, LookingDownTheLumenTheDarkestSpotIsCentral) {
 TEST(Renderer, FacingTheWallTheCentreIsBrightAndTheDarkestSpotIsNot) {
   Tube tube = MakeTube(400, 25, 0, 0.2);
   Renderer r(tube.mesh, tube.vertex_arc_mm, 128, 128, CameraConfig());
-  Image axis = r.Render(AxisPose(tube, 100), 100);
+  Image axis = r.Render(AxisPose(tube, 100));
   // from 10 mm off the axis, looking at the near wall (15 mm away)
   geometry::Pose wall = LookAlong(Eigen::Vector3d(10, 0, 100), Eigen::Vector3d(1, 0, 0),
                                   Eigen::Vector3d(0, 1, 0));
-  const Image& im = r.Render(wall, 100);
+  const Image& im = r.Render(wall);
   EXPECT_GT(MeanGrey(im, 63.5, 63.5, 20), 4 * MeanGrey(axis, 63.5, 63.5, 20));
   double dark = 0;
   Eigen::Vector2d spot = DarkestSpot(im, &dark);
@@ -154,7 +154,7 @@ TEST(Renderer, ImageAxesFollowTheBodyFrame) {
       p = q.cast<float>();
     }
     r.UpdateVertices(v);
-    const Image& im = r.Render(pose, 40);
+    const Image& im = r.Render(pose);
     double plus = 0, minus = 0;
     for (int y = 0; y < 64; ++y)
       for (int x = 0; x < 64; ++x) {
@@ -169,57 +169,57 @@ TEST(Renderer, VertexUpdateMovesTheImageAndRestoringItRestoresIt) {
   Tube tube = MakeTube(400, 25, 0, 0.2);
   Renderer r(tube.mesh, tube.vertex_arc_mm, 128, 128, CameraConfig());
   const geometry::Pose pose = AxisPose(tube, 40);
-  Image rest = r.Render(pose, 40);
+  Image rest = r.Render(pose);
   std::vector<Eigen::Vector3f> v = tube.mesh.vertices_mm;
   for (auto& p : v)  // a constriction 40-60 mm ahead: the lumen nearly closes
     if (p.z() > 80 && p.z() < 100) p.head<2>() *= 0.02f;
   r.UpdateVertices(v);
-  Image squeezed = r.Render(pose, 40);
+  Image squeezed = r.Render(pose);
   EXPECT_GT(MeanAbsDiff(rest, squeezed), 5.0);
   EXPECT_GT(MeanGrey(squeezed, 63.5, 63.5, 6), MeanGrey(rest, 63.5, 63.5, 6) + 20);
   r.UpdateVertices(tube.mesh.vertices_mm);
-  EXPECT_EQ(r.Render(pose, 40).rgb, rest.rgb);
+  EXPECT_EQ(r.Render(pose).rgb, rest.rgb);
   EXPECT_THROW(r.UpdateVertices(std::vector<Eigen::Vector3f>(3)), Error);
 }
 
-TEST(Renderer, CullingKeepsTheImageAndDrawsFewerTriangles) {
+// wall wholly behind the lens or past the far plane cannot show: skipping it
+// leaves the image as it is and draws far fewer triangles
+TEST(Renderer, WallThatCannotShowIsNotDrawn) {
   Tube tube = MakeTube(1200, 25, 600, 0.2);
+  CameraConfig far_off;
+  far_off.far_mm = 1e5;
   Renderer r(tube.mesh, tube.vertex_arc_mm, 128, 128, CameraConfig());
-  const geometry::Pose pose = AxisPose(tube, 300);
-  Image all = r.Render(pose, -1);
-  const int n_all = r.last_triangles_drawn();
-  Image culled = r.Render(pose, 300);
-  EXPECT_LT(r.last_triangles_drawn(), n_all / 2);
-  EXPECT_LT(MeanAbsDiff(all, culled), 1.0);
-  // looking back towards the rectum draws the long window behind instead
-  const geometry::Pose back = LookAlong(tube.Point(300), -tube.Tangent(300), Eigen::Vector3d(0, 1, 0));
-  Image back_all = r.Render(back, -1);
-  Image back_culled = r.Render(back, 300);
-  EXPECT_LT(MeanAbsDiff(back_all, back_culled), 1.0);
+  Renderer all(tube.mesh, tube.vertex_arc_mm, 128, 128, far_off);
+  const int n_triangles = static_cast<int>(tube.mesh.triangles.size());
+  for (const geometry::Pose& pose :
+       {AxisPose(tube, 300), LookAlong(tube.Point(300), -tube.Tangent(300), Eigen::Vector3d(0, 1, 0))}) {
+    const Image culled = r.Render(pose);
+    EXPECT_LT(r.last_triangles_drawn(), n_triangles / 3);  // 300 of the 1200 mm, the way it looks
+    EXPECT_LT(MeanAbsDiff(all.Render(pose), culled), 1.0);
+    EXPECT_GT(MeanGrey(culled, 63.5, 63.5, 60), 10.0);
+  }
+  all.Render(AxisPose(tube, 300));
+  EXPECT_LT(all.last_triangles_drawn(), 0.8 * n_triangles);  // the 300 mm behind the lens left out
 }
 
-// where loops of a CT colon touch, wall next to the camera can carry another
-// loop's arc; the arc window must not cull it, or the camera would see the
-// empty background, which the detector takes for a lumen
-TEST(Renderer, WallNextToTheCameraIsDrawnWhateverItsArc) {
+// the arcs only order the triangles: where loops of a CT colon touch or a
+// pouch folds back, wall whose arc lies far from the camera's is still drawn
+// (left out, the empty background would read as a lumen)
+TEST(Renderer, WallIsDrawnWhateverItsArc) {
   Tube tube = MakeTube(400, 25, 0, 0.2);
   std::vector<float> arcs = tube.vertex_arc_mm;
   for (size_t v = 0; v < arcs.size(); ++v)
     if (tube.mesh.vertices_mm[v].z() > 150) arcs[v] += 1000;  // as if it bounded a loop 1 m on
   Renderer as_is(tube.mesh, tube.vertex_arc_mm, 64, 64, CameraConfig());
   Renderer relabelled(tube.mesh, arcs, 64, 64, CameraConfig());
-  // 12 mm from the wall at arc 160, facing it
-  const geometry::Pose wall = LookAlong(Eigen::Vector3d(13, 0, 160), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0));
-  const Image expected = as_is.Render(wall, 160);
-  const Image& im = relabelled.Render(wall, 160);
-  // lit as the wall with its own arcs is (the vessels, drawn by arc, differ)
-  EXPECT_GT(MeanGrey(im, 31.5, 31.5, 10), 40.0);
-  EXPECT_GT(MeanGrey(im, 31.5, 31.5, 10), 0.7 * MeanGrey(expected, 31.5, 31.5, 10));
-  // farther than 15 mm from that wall, it is culled as before
-  relabelled.Render(AxisPose(tube, 60), 60);
-  const int far = relabelled.last_triangles_drawn();
-  as_is.Render(AxisPose(tube, 60), 60);
-  EXPECT_LT(far, as_is.last_triangles_drawn());
+  for (const geometry::Pose& pose :
+       {LookAlong(Eigen::Vector3d(13, 0, 160), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0)),
+        AxisPose(tube, 100)}) {
+    const Image expected = as_is.Render(pose);
+    const Image& im = relabelled.Render(pose);
+    EXPECT_GT(MeanGrey(im, 31.5, 31.5, 10), 0.9 * MeanGrey(expected, 31.5, 31.5, 10));
+    EXPECT_LT(MeanAbsDiff(im, expected), 1.0);
+  }
 }
 
 TEST(Renderer, WindingIsDetectedEitherWay) {
@@ -229,9 +229,9 @@ TEST(Renderer, WindingIsDetectedEitherWay) {
   Renderer a(tube.mesh, tube.vertex_arc_mm, 64, 64, CameraConfig());
   Renderer b(flipped.mesh, flipped.vertex_arc_mm, 64, 64, CameraConfig());
   Renderer c(tube.mesh, {}, 64, 64, CameraConfig());  // no arcs: signed volume, draws all
-  Image ia = a.Render(AxisPose(tube, 60), 60);
-  Image ib = b.Render(AxisPose(tube, 60), 60);
-  Image ic = c.Render(AxisPose(tube, 60), 60);
+  Image ia = a.Render(AxisPose(tube, 60));
+  Image ib = b.Render(AxisPose(tube, 60));
+  Image ic = c.Render(AxisPose(tube, 60));
   EXPECT_LT(MeanAbsDiff(ia, ib), 0.5);
   EXPECT_LT(MeanAbsDiff(ia, ic), 1.0);
   EXPECT_LT(DarkestSpot(ib).x(), 40);
@@ -244,7 +244,7 @@ TEST(Renderer, TwoRenderersOnTwoThreadsMatchOne) {
   std::vector<Image> reference;
   {
     Renderer one(tube.mesh, tube.vertex_arc_mm, 96, 96, CameraConfig());
-    for (int i = 0; i < 6; ++i) reference.push_back(one.Render(poses[i], 50 + 40 * i));
+    for (int i = 0; i < 6; ++i) reference.push_back(one.Render(poses[i]));
   }
   // constructed here, rendered there (the env builds renderers, then threads use them)
   Renderer r1(tube.mesh, tube.vertex_arc_mm, 96, 96, CameraConfig());
@@ -253,7 +253,7 @@ TEST(Renderer, TwoRenderersOnTwoThreadsMatchOne) {
   auto run = [&](Renderer* r, std::vector<Image>* out) {
     for (int rep = 0; rep < 5; ++rep)
       for (int i = 0; i < 6; ++i) {
-        const Image& im = r->Render(poses[i], 50 + 40 * i);
+        const Image& im = r->Render(poses[i]);
         if (rep == 4) out->push_back(im);
       }
   };
@@ -278,7 +278,7 @@ TEST(Renderer, LookMatchesTheReferenceShader) {
       LookAlong(Eigen::Vector3d(10, 0, 100), Eigen::Vector3d(1, 0.3, 0.4).normalized(),
                 Eigen::Vector3d(0, 1, 0))};
   for (int v = 0; v < 2; ++v) {
-    const Image& im = r.Render(views[v], 80);
+    const Image& im = r.Render(views[v]);
     double sum = 0, worst = 0;
     for (int b = 0; b < 256; ++b) {
       double s = 0;
@@ -312,24 +312,24 @@ TEST(Renderer, EachRendererCompilesItsOwnConfig) {
   Renderer b(tube.mesh, tube.vertex_arc_mm, 128, 128, plain);
   Renderer c(tube.mesh, tube.vertex_arc_mm, 128, 128, bright);
   const geometry::Pose wall = FacingTheWall();
-  Image ia = a.Render(wall, 100), ib = b.Render(wall, 100), ic = c.Render(wall, 100);
+  Image ia = a.Render(wall), ib = b.Render(wall), ic = c.Render(wall);
   // no vessels, no mottle: another image of the same wall
   EXPECT_GT(MeanAbsDiff(ia, ib), 2.0);
   EXPECT_GT(MeanGrey(ic, 63.5, 63.5, 40), MeanGrey(ia, 63.5, 63.5, 40) + 10);
-  EXPECT_EQ(a.Render(wall, 100).rgb, ia.rgb);  // rendering b and c left a alone
+  EXPECT_EQ(a.Render(wall).rgb, ia.rgb);  // rendering b and c left a alone
 }
 
 TEST(Renderer, SetConfigChangesTheLookAndBackRestoresIt) {
   Tube tube = MakeTube(400, 25, 0, 0.2);
   Renderer r(tube.mesh, tube.vertex_arc_mm, 128, 128, CameraConfig());
   const geometry::Pose wall = FacingTheWall();
-  const Image plain = r.Render(wall, 100);
+  const Image plain = r.Render(wall);
   CameraConfig bright;
   bright.light_gain = 2.0;
   r.SetConfig(bright, 0);
-  EXPECT_GT(MeanGrey(r.Render(wall, 100), 63.5, 63.5, 40), MeanGrey(plain, 63.5, 63.5, 40) + 10);
+  EXPECT_GT(MeanGrey(r.Render(wall), 63.5, 63.5, 40), MeanGrey(plain, 63.5, 63.5, 40) + 10);
   r.SetConfig(CameraConfig(), 0);
-  EXPECT_EQ(r.Render(wall, 100).rgb, plain.rgb);
+  EXPECT_EQ(r.Render(wall).rgb, plain.rgb);
 }
 
 // per-pixel grey variance around the 5x5 mean: the image's fine detail
@@ -350,20 +350,20 @@ TEST(Renderer, SensorGainBlurAndNoiseDoWhatTheySay) {
   Tube tube = MakeTube(400, 25, 0, 0.2);
   Renderer r(tube.mesh, tube.vertex_arc_mm, 128, 128, CameraConfig());
   const geometry::Pose wall = FacingTheWall();
-  const Image plain = r.Render(wall, 100);
+  const Image plain = r.Render(wall);
   CameraConfig c;
   c.sensor_gain = 0.5;  // halves every level (rounded)
   r.SetConfig(c, 0);
-  const Image half = r.Render(wall, 100);
+  const Image half = r.Render(wall);
   for (size_t i = 0; i < plain.rgb.size(); i += 97) EXPECT_NEAR(half.rgb[i], 0.5 * plain.rgb[i], 0.51);
   c = CameraConfig();
   c.blur_deg = 1.5;  // ~2 px at 128 px over 90.5 deg: the fine detail goes
   r.SetConfig(c, 0);
-  EXPECT_LT(FineVariance(r.Render(wall, 100)), 0.5 * FineVariance(plain));
+  EXPECT_LT(FineVariance(r.Render(wall)), 0.5 * FineVariance(plain));
   c = CameraConfig();
   c.noise_levels = 8;
   r.SetConfig(c, 7);
-  const Image noisy = r.Render(wall, 100);
+  const Image noisy = r.Render(wall);
   double s = 0, s2 = 0;
   int n = 0;
   for (size_t i = 0; i < plain.rgb.size(); ++i) {
@@ -376,15 +376,15 @@ TEST(Renderer, SensorGainBlurAndNoiseDoWhatTheySay) {
   EXPECT_NEAR(std::sqrt(s2 / n), 8.0, 0.8);
   // the same seed, the same noise; another seed, other noise
   r.SetConfig(c, 7);
-  EXPECT_EQ(r.Render(wall, 100).rgb, noisy.rgb);
+  EXPECT_EQ(r.Render(wall).rgb, noisy.rgb);
   r.SetConfig(c, 8);
-  EXPECT_NE(r.Render(wall, 100).rgb, noisy.rgb);
+  EXPECT_NE(r.Render(wall).rgb, noisy.rgb);
 }
 
 TEST(Renderer, Size1024Works) {
   Tube tube = MakeTube(400, 25, 0, 0.2);
   Renderer r(tube.mesh, tube.vertex_arc_mm, 1024, 1024, CameraConfig());
-  const Image& im = r.Render(AxisPose(tube, 60), 60);
+  const Image& im = r.Render(AxisPose(tube, 60));
   ASSERT_EQ(im.rgb.size(), 1024u * 1024 * 3);
   EXPECT_LT((DarkestSpot(im) - Eigen::Vector2d(511.5, 511.5)).norm(), 64.0);
   EXPECT_THROW(Renderer(tube.mesh, tube.vertex_arc_mm, 4, 4, CameraConfig()), Error);

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   for (double f = 0.05; f < 0.951; f += 0.05) {
     const double arc = f * colon.centerline.length_mm();
     const geometry::Pose pose = render::CenterlineView(colon.centerline, arc);
-    const Image& im = r128.Render(pose, arc);
+    const Image& im = r128.Render(pose);
     vision::Lumen l = d.Detect(im);
     const int reps = 200;
     auto t0 = std::chrono::steady_clock::now();

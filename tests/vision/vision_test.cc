@@ -111,11 +111,11 @@ TEST(LumenDetector, RenderedTubeDownTheAxisCentralAtTheWallNot) {
   testing::Tube tube = testing::MakeTube(400, 25, 0, 0.2);
   render::Renderer r(tube.mesh, tube.vertex_arc_mm, 128, 128, render::CameraConfig());
   LumenDetector d{LumenConfig()};
-  Lumen axis = d.Detect(r.Render(render::LookAlong(tube.Point(60), tube.Tangent(60)), 60));
+  Lumen axis = d.Detect(r.Render(render::LookAlong(tube.Point(60), tube.Tangent(60))));
   ASSERT_TRUE(axis.detected);
   EXPECT_LT(axis.ld, 0.08);
   geometry::Pose wall = render::LookAlong(Eigen::Vector3d(10, 0, 100), Eigen::Vector3d(1, 0, 0));
-  Lumen w = d.Detect(r.Render(wall, 100));
+  Lumen w = d.Detect(r.Render(wall));
   EXPECT_TRUE(!w.detected || w.ld > 0.5) << w.ld;
 }
 
@@ -139,7 +139,7 @@ TEST(LumenDetector, RenderedCurvedTubeAgreesWithTheCentrelineProjection) {
   LumenDetector d{LumenConfig()};
   for (double s : {50.0, 150.0, 250.0}) {
     geometry::Pose pose = render::LookAlong(tube.Point(s), tube.Tangent(s));
-    Lumen l = d.Detect(r.Render(pose, s));
+    Lumen l = d.Detect(r.Render(pose));
     ASSERT_TRUE(l.detected) << s;
     EXPECT_GT(l.ld, 0.1) << s;  // the bend puts the lumen off centre
     EXPECT_LT(DistanceToCenterlinePx(l, pose, s, [&](double a) { return tube.Point(a); }, 600), 12)
@@ -155,7 +155,7 @@ TEST(LumenDetector, RenderedGeneratedColonAgreesWithTheCentrelineProjection) {
   for (double f = 0.05; f < 0.95; f += 0.05, ++n) {
     const double arc = f * colon.centerline.length_mm();
     geometry::Pose pose = render::CenterlineView(colon.centerline, arc);
-    Lumen l = d.Detect(r.Render(pose, arc));
+    Lumen l = d.Detect(r.Render(pose));
     if (!l.detected) continue;
     ++detected;
     const double dist = DistanceToCenterlinePx(

@@ -11,7 +11,7 @@ struct CameraConfig {
   // ---------------------------------- optics ---------------------------------
   double fov_deg = 90.5;   // full field of view across the image width (authors' Unity scene)
   double near_mm = 0.4;    // near clip plane
-  double far_mm = 500.0;   // far clip plane
+  double far_mm = 300.0;   // far clip plane; farther wall is not drawn at all
   // ------------------------------ light at the tip ---------------------------
   double light_ref_mm = 25.0;      // distance at which a wall facing the tip is lit at full strength
   double light_gain = 1.0;         // exposure multiplier on the whole light
@@ -35,9 +35,6 @@ struct CameraConfig {
   double sensor_gain = 1.0;        // output levels x this, clipped (exposure of the sensor)
   double blur_deg = 0.0;           // Gaussian blur sigma, degrees of view (defocus, motion)
   double noise_levels = 0.0;       // std of Gaussian pixel noise, 8-bit levels
-  // ------------------------------- culling ----------------------------------
-  double cull_ahead_mm = 300.0;    // draw wall up to this arc length ahead of the camera
-  double cull_behind_mm = 40.0;    // and this far behind it
   bool operator==(const CameraConfig&) const = default;
 };
 

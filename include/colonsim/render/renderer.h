@@ -24,8 +24,10 @@ class Renderer {
   // ------------------------------ construction -------------------------------
   // `mesh` is the rest wall (its vertices also anchor the mucosa texture, so
   // the vessels move with the tissue); `vertex_arc_mm` is each vertex's arc
-  // length along the centreline (ColonModel::vertex_arc_mm), or empty to draw
-  // everything every frame. Throws Error if OSMesa or the shaders fail.
+  // length along the centreline (ColonModel::vertex_arc_mm), or empty; by it
+  // the wall is drawn in compact pieces, each skipped where it lies wholly
+  // behind the lens or past the far plane. Throws Error if OSMesa or the
+  // shaders fail.
   Renderer(const geometry::Mesh& mesh, const std::vector<float>& vertex_arc_mm, int width,
            int height, const CameraConfig& config);
   ~Renderer();
@@ -42,16 +44,15 @@ class Renderer {
   // (CPU, O(triangles)); the upload happens in the next Render
   void UpdateVertices(const std::vector<Eigen::Vector3f>& vertices_mm);
   // draws the view from `camera` (looks along body +z, image x = body +x,
-  // image y = body +y). `camera_arc_mm` is the camera's arc length along the
-  // centreline, used to draw only the nearby wall; < 0 draws everything.
-  // Returns an internal buffer (top row first) valid until the next call.
-  const Image& Render(const geometry::Pose& camera, double camera_arc_mm);
+  // image y = body +y). Returns an internal buffer (top row first) valid
+  // until the next call.
+  const Image& Render(const geometry::Pose& camera);
 
   // --------------------------------- queries ---------------------------------
   int width() const;
   int height() const;
   const CameraConfig& config() const;
-  // triangles drawn by the last Render (after arc culling; for benchmarks)
+  // triangles drawn by the last Render (for benchmarks)
   int last_triangles_drawn() const;
 
  private:
