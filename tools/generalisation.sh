@@ -5,7 +5,8 @@
 # (CONFIG: configs/randomized.yaml, the paper's task; or
 # configs/randomized_advancing.yaml, the tip always advancing). Writes
 # OUT/generalisation.md: per controller and colon group the share of
-# episodes that reached the caecum (with a 95% Wilson interval),
+# episodes that reached the caecum (with a 95% Wilson interval), their TOI
+# (mean +- std over those episodes), the average LD of all episodes,
 # perforations per episode (mean, most), escapes. Usage:
 #   tools/generalisation.sh OUT [EPISODES] [GENERATED_EPISODES] [CONTROLLERS] [CONFIG]
 # EPISODES per paper and real colon (10), GENERATED_EPISODES per generated
@@ -68,7 +69,16 @@ for name, pattern in groups:
         lo, hi = wilson(k, n)
         perf = [float(r["perforations"]) for r in rows]
         esc = sum(int(float(r["escapes"])) for r in rows)
-        cells.append(f"{k}/{n} ({100 * lo:.0f}-{100 * hi:.0f}%), perf {sum(perf) / n:.1f} (max {max(perf):.0f}), esc {esc}")
+        toi = [float(r["toi_s"]) for r in rows if int(float(r["success"]))]
+        ld = [float(r["average_ld"]) for r in rows if not math.isnan(float(r["average_ld"]))]
+        toi_text = "-"
+        if toi:
+            mean = sum(toi) / len(toi)
+            sd = math.sqrt(sum((t - mean) ** 2 for t in toi) / (len(toi) - 1)) if len(toi) > 1 else 0.0
+            toi_text = f"{mean:.0f} ± {sd:.0f} s"
+        ld_text = f"{sum(ld) / len(ld):.2f}" if ld else "-"
+        cells.append(f"{k}/{n} ({100 * lo:.0f}-{100 * hi:.0f}%), TOI {toi_text}, LD {ld_text}, "
+                     f"perf {sum(perf) / n:.1f} (max {max(perf):.0f}), esc {esc}")
     lines.append(f"| {name} | " + " | ".join(cells) + " |")
 text = "\n".join(lines) + "\n"
 open(f"{out}/generalisation.md", "w").write(text)
