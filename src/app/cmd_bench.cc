@@ -61,8 +61,6 @@ void BenchWorld(const BenchArgs& a) {
     const auto t0 = Clock::now();
     world.Step(cmd, dt);
     const auto t1 = Clock::now();
-    const auto pr = model.centerline.ProjectNear(world.tip().position_mm, hint, 40);
-    hint = pr.segment;
     r128.UpdateVertices(world.surface_vertices_mm());
     frame = &r128.Render(world.tip());
     const auto t2 = Clock::now();
@@ -71,6 +69,7 @@ void BenchWorld(const BenchArgs& a) {
     physics_ms += Ms(t0, t1);
     render_ms += Ms(t1, t2);
     detect_ms += Ms(t2, t3);
+    hint = model.centerline.ProjectNear(world.tip().position_mm, hint, 40).segment;  // tracked along loops
     if (k % 20 == 0) {
       const auto b0 = Clock::now();
       r1024.UpdateVertices(world.surface_vertices_mm());

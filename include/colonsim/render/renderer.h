@@ -26,8 +26,8 @@ class Renderer {
   // the vessels move with the tissue); `vertex_arc_mm` is each vertex's arc
   // length along the centreline (ColonModel::vertex_arc_mm), or empty; by it
   // the wall is drawn in compact pieces, each skipped where it lies wholly
-  // behind the lens or past the far plane. Throws Error if OSMesa or the
-  // shaders fail.
+  // outside the cone of the view or past the far plane. Throws Error if
+  // OSMesa or the shaders fail.
   Renderer(const geometry::Mesh& mesh, const std::vector<float>& vertex_arc_mm, int width,
            int height, const CameraConfig& config);
   ~Renderer();
