@@ -300,8 +300,8 @@ std::string ResolveColonPath(const std::string& name_or_path) {
 
 ColonModel LoadNamedColon(const std::string& name_or_path, const std::string& centerline_path,
                           const LoadOptions& options, LoadReport* report) {
-  // a generated colon of the realistic family: built, not read (it is
-  // closed and inflated already, so intake and insufflation have nothing to do)
+  // a generated colon of the realistic family: built, not read (closed, and
+  // insufflated by the generator itself)
   uint64_t seed = 0;
   if (ParseGeneratedSpec(name_or_path, &seed)) {
     RealisticParams p;

@@ -10,6 +10,7 @@
 
 #include "colonsim/common/error.h"
 #include "colonsim/geometry/generator.h"
+#include "colonsim/geometry/insufflate.h"
 #include "colonsim/geometry/io.h"
 #include "colonsim/geometry/shape_stats.h"
 #include "colonsim/geometry/stats.h"
@@ -57,7 +58,10 @@ TEST(GeneratorRealisticTest, ShippedModelsStayByteIdentical) {
 
 TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
   for (uint64_t seed = 0; seed < 6; ++seed) {
-    const ColonModel m = Realistic(seed);
+    RealisticParams p;
+    p.seed = seed;
+    p.insufflate = false;
+    ColonModel m = GenerateRealisticColon(p, "swept");
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
     ASSERT_EQ(m.landmarks.size(), 8u);
     EXPECT_EQ(m.landmarks.front().name, "rectum");
@@ -66,8 +70,8 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
     // the free lumen (folds count) fits the 14 mm capsule everywhere
     const float narrowest = *std::min_element(m.radius_profile_mm.begin(), m.radius_profile_mm.end());
     EXPECT_GE(narrowest, 9.0f) << seed;
-    // passes of the tube farther apart along it than half a turn of its
-    // widest radius keep their walls apart: centre distance >= both radii
+    // passes of the swept tube farther apart along it than half a turn of
+    // its widest radius keep their walls apart: centre distance >= both radii
     const std::vector<double> r = OuterRadius(m);
     const double widest = *std::max_element(r.begin(), r.end());
     const auto& cl = m.centerline;
@@ -78,6 +82,18 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
         touching += (cl.PointAt(i) - cl.PointAt(j)).norm() < r[i] + r[j];
       }
     EXPECT_EQ(touching, 0) << seed;
+    // insufflated as a collapsed CT colon: wider, held off its other loops,
+    // no triangle turned over or crossing another that did not at rest
+    const InsufflationReport ins = Insufflate(m, InsufflationConfig{});
+    EXPECT_TRUE(ins.applied) << seed;
+    EXPECT_GT(ins.after.median_mm, ins.before.median_mm + 4) << seed;
+    EXPECT_EQ(ins.flipped_triangles, 0) << seed;
+    EXPECT_EQ(ins.new_crossings, 0) << seed;
+    EXPECT_EQ(ins.loop_gap_violations, 0) << seed;
+    EXPECT_TRUE(IsClosed(m.mesh)) << seed;
+    const ColonModel shipped = Realistic(seed);
+    ASSERT_EQ(shipped.mesh.vertices_mm.size(), m.mesh.vertices_mm.size());
+    EXPECT_EQ(shipped.mesh.vertices_mm[100], m.mesh.vertices_mm[100]) << "the generator insufflates as Insufflate does";
   }
 }
 

@@ -37,7 +37,10 @@ GeneratorParams NamedColonParams(int index);
 // colon is), gently winding descending and ascending colons, sharp flexures
 // and local kinks. Where passes of the tube come close or the path bends
 // tightly the lumen narrows, never below `min_radius_mm`; a draw that cannot
-// keep it is drawn again.
+// keep it is drawn again. The swept colon is then insufflated as a collapsed
+// CT colon is at load (insufflate.h): its wall grows towards the segment
+// radii, held back from neighbouring loops and the inside of tight bends, so
+// the colons a policy trains on are built as the real ones it meets.
 struct RealisticParams {
   uint64_t seed = 0;              // same seed, same colon
   double ring_step_mm = 3.0;      // spacing of the wall rings (as GeneratorParams)
@@ -56,6 +59,7 @@ struct RealisticParams {
   double min_radius_mm = 10.0;       // narrowest free lumen: the 14 mm capsule passes (ours)
   double pass_radius_mm = 15.0;      // passes of the path are pushed apart to hold two lumens this wide (ours)
   double clearance_mm = 4.0;         // gap kept between the walls of neighbouring passes (as insufflation)
+  bool insufflate = true;            // inflate the swept colon with insufflate.h's defaults (ours)
 };
 
 ColonModel GenerateRealisticColon(const RealisticParams& params, const std::string& name);
