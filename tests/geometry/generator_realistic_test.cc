@@ -91,9 +91,9 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
     EXPECT_EQ(ins.new_crossings, 0) << seed;
     EXPECT_EQ(ins.loop_gap_violations, 0) << seed;
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
-    const ColonModel shipped = Realistic(seed);
-    ASSERT_EQ(shipped.mesh.vertices_mm.size(), m.mesh.vertices_mm.size());
-    EXPECT_EQ(shipped.mesh.vertices_mm[100], m.mesh.vertices_mm[100]) << "the generator insufflates as Insufflate does";
+    const ColonModel generated = Realistic(seed);
+    ASSERT_EQ(generated.mesh.vertices_mm.size(), m.mesh.vertices_mm.size());
+    EXPECT_EQ(generated.mesh.vertices_mm[100], m.mesh.vertices_mm[100]) << "the generator insufflates as Insufflate does";
   }
 }
 
