@@ -353,6 +353,7 @@ void AddColonsCommand(CLI::App& app) {
     for (int k = 0; k < st->generate; ++k) {
       geometry::RealisticParams p;
       p.seed = static_cast<uint64_t>(st->seed) + k;
+      p.insufflation = options.insufflation;  // as the compared colons
       reference.push_back(geometry::ComputeShapeStats(
           geometry::GenerateRealisticColon(p, "gen_realistic_" + std::to_string(p.seed))));
     }

@@ -8,7 +8,6 @@
 
 #include "colonsim/common/error.h"
 #include "colonsim/geometry/generator.h"
-#include "colonsim/geometry/insufflate.h"
 #include "colonsim/geometry/stats.h"
 #include "generator_internal.h"
 
@@ -508,7 +507,7 @@ ColonModel Build(const Candidate& s, const RealisticParams& params, const std::s
   const int rings = static_cast<int>(std::floor(cl.length_mm() / params.ring_step_mm)) + 1;
   internal::CloseEnds(cl, rings, params.ring_vertices, s.profile.radius_mm.back(), last_normal, &model.mesh);
   FinalizeColon(model);
-  if (params.insufflate) Insufflate(model, InsufflationConfig{});
+  Insufflate(model, params.insufflation);
   return model;
 }
 

@@ -301,11 +301,12 @@ std::string ResolveColonPath(const std::string& name_or_path) {
 ColonModel LoadNamedColon(const std::string& name_or_path, const std::string& centerline_path,
                           const LoadOptions& options, LoadReport* report) {
   // a generated colon of the realistic family: built, not read (closed, and
-  // insufflated by the generator itself)
+  // insufflated by the generator itself as `options` asks)
   uint64_t seed = 0;
   if (ParseGeneratedSpec(name_or_path, &seed)) {
     RealisticParams p;
     p.seed = seed;
+    p.insufflation = options.insufflation;
     if (report) *report = LoadReport{};
     return GenerateRealisticColon(p, "gen_realistic_" + std::to_string(seed));
   }

@@ -86,11 +86,9 @@ Eigen::Matrix4f ProjectionMatrix(const CameraConfig& c, int width, int height) {
 
 }  // namespace
 
-// triangles [first, first + count) of the draw order, the nearest of them
-// this far from the camera (squared)
+// triangles [first, first + count) of the draw order
 struct DrawRange {
   int first = 0, count = 0;
-  float nearest_mm2 = 0;
 };
 
 struct Renderer::Impl {
@@ -260,8 +258,7 @@ void Renderer::UpdateVertices(const std::vector<Eigen::Vector3f>& vertices_mm) {
 namespace {
 
 // the chunks of wall that can show from `camera`: within the cone that holds
-// the view and short of the far plane, as runs of consecutive triangles,
-// nearest first (the near wall hides the rest before it is shaded)
+// the view and short of the far plane, as runs of consecutive triangles
 void VisibleRanges(const std::vector<Eigen::AlignedBox3f>& boxes, int triangles, const geometry::Pose& camera,
                    const CameraConfig& config, int width, int height, std::vector<DrawRange>* ranges) {
   const Eigen::Vector3f eye = camera.position_mm.cast<float>(), forward = camera.Forward().cast<float>();
@@ -271,8 +268,7 @@ void VisibleRanges(const std::vector<Eigen::AlignedBox3f>& boxes, int triangles,
   ranges->clear();
   for (size_t c = 0; c < boxes.size(); ++c) {
     const Eigen::AlignedBox3f& box = boxes[c];
-    const float d2 = box.squaredExteriorDistance(eye);
-    if (d2 > far2) continue;
+    if (box.squaredExteriorDistance(eye) > far2) continue;
     const Eigen::Vector3f to = box.center() - eye;
     const float dist = to.norm(), radius = 0.5f * box.diagonal().norm();
     if (dist > radius) {  // the box's bounding sphere, seen from outside
@@ -281,16 +277,11 @@ void VisibleRanges(const std::vector<Eigen::AlignedBox3f>& boxes, int triangles,
     }
     const int first = static_cast<int>(c) * internal::kChunkTriangles;
     const int count = std::min(internal::kChunkTriangles, triangles - first);
-    DrawRange* last = ranges->empty() ? nullptr : &ranges->back();
-    if (last != nullptr && last->first + last->count == first) {
-      last->count += count;
-      last->nearest_mm2 = std::min(last->nearest_mm2, d2);
-    } else {
-      ranges->push_back({first, count, d2});
-    }
+    if (!ranges->empty() && ranges->back().first + ranges->back().count == first)
+      ranges->back().count += count;
+    else
+      ranges->push_back({first, count});
   }
-  std::sort(ranges->begin(), ranges->end(),
-            [](const DrawRange& a, const DrawRange& b) { return a.nearest_mm2 < b.nearest_mm2; });
 }
 
 }  // namespace

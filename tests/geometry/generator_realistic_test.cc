@@ -60,7 +60,7 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
   for (uint64_t seed = 0; seed < 6; ++seed) {
     RealisticParams p;
     p.seed = seed;
-    p.insufflate = false;
+    p.insufflation.enabled = false;
     ColonModel m = GenerateRealisticColon(p, "swept");
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
     ASSERT_EQ(m.landmarks.size(), 8u);
@@ -84,7 +84,7 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
     EXPECT_EQ(touching, 0) << seed;
     // insufflated as a collapsed CT colon: wider, held off its other loops,
     // no triangle turned over or crossing another that did not at rest
-    const InsufflationReport ins = Insufflate(m, InsufflationConfig{});
+    const InsufflationReport ins = Insufflate(m, RealisticParams{}.insufflation);
     EXPECT_TRUE(ins.applied) << seed;
     EXPECT_GT(ins.after.median_mm, ins.before.median_mm + 4) << seed;
     EXPECT_EQ(ins.flipped_triangles, 0) << seed;

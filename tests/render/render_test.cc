@@ -182,8 +182,8 @@ TEST(Renderer, VertexUpdateMovesTheImageAndRestoringItRestoresIt) {
   EXPECT_THROW(r.UpdateVertices(std::vector<Eigen::Vector3f>(3)), Error);
 }
 
-// wall wholly behind the lens or past the far plane cannot show: skipping it
-// leaves the image as it is and draws far fewer triangles
+// wall wholly outside the view's cone or past the far plane cannot show:
+// skipping it leaves the image as it is and draws far fewer triangles
 TEST(Renderer, WallThatCannotShowIsNotDrawn) {
   Tube tube = MakeTube(1200, 25, 600, 0.2);
   CameraConfig far_off;

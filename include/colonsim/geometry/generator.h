@@ -8,6 +8,7 @@
 #include <string>
 
 #include "colonsim/geometry/colon.h"
+#include "colonsim/geometry/insufflate.h"
 
 namespace colonsim::geometry {
 
@@ -59,7 +60,7 @@ struct RealisticParams {
   double min_radius_mm = 10.0;       // narrowest free lumen: the 14 mm capsule passes (ours)
   double pass_radius_mm = 15.0;      // passes of the path are pushed apart to hold two lumens this wide (ours)
   double clearance_mm = 4.0;         // gap kept between the walls of neighbouring passes (as insufflation)
-  bool insufflate = true;            // inflate the swept colon with insufflate.h's defaults (ours)
+  InsufflationConfig insufflation;   // how the swept colon is inflated, as a loaded one (insufflate.h; enabled: false keeps it as swept)
 };
 
 ColonModel GenerateRealisticColon(const RealisticParams& params, const std::string& name);
