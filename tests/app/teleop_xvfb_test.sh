@@ -19,8 +19,9 @@ for _ in $(seq 50); do xwd -root -silent > /dev/null 2>&1 && break; sleep 0.1; d
 # at most 60 s of simulated time; q ends it sooner
 "$colonsim" teleop --colon C0 --controller rule-based --out "$tmp/run" --max-steps 1800 > "$tmp/teleop.log" 2>&1 &
 teleop=$!
-window=$(timeout 60 xdotool search --sync --name "colonsim teleop" | head -1)
-xdotool windowfocus --sync "$window"
+window=$(timeout 60 xdotool search --sync --onlyvisible --name "colonsim teleop" | head -1)
+# a window named but not yet mapped refuses the focus (BadMatch): try again
+for _ in $(seq 20); do xdotool windowfocus --sync "$window" 2> /dev/null && break; sleep 0.2; done
 xdotool mousemove --window "$window" 50 50
 sleep 1
 xdotool key space                 # take control: an override
