@@ -84,6 +84,7 @@ std::vector<Metric> Metrics() {
     m.push_back({key, "rad/m", [b](const S& s) { return b < s.curvature_rms_per_m.size() ? s.curvature_rms_per_m[b] : 0.0; }});
   }
   m.push_back({"curvature_total", "rad/m", [](const S& s) { return s.curvature_rms_total_per_m; }});
+  m.push_back({"max_turn_150mm_deg", "deg", [](const S& s) { return s.max_turn_deg; }});
   m.push_back({"radius_p10_mm", "mm", [](const S& s) { return s.radius_p10_mm; }});
   m.push_back({"radius_median_mm", "mm", [](const S& s) { return s.radius_median_mm; }});
   m.push_back({"radius_p90_mm", "mm", [](const S& s) { return s.radius_p90_mm; }});
@@ -209,7 +210,7 @@ void PlotStats(const std::string& png, const std::vector<geometry::ShapeStats>& 
                const std::vector<geometry::ShapeStats>& compared, const std::string& title) {
   const char* shown[] = {"length_mm", "acute_bends", "bends_per_m", "tortuosity", "tortuosity_rectosigmoid",
                          "tortuosity_transverse", "radius_median_mm", "radius_min_mm", "curvature_20_50mm",
-                         "curvature_50_100mm", "curvature_100_250mm", "curvature_250_500mm"};
+                         "curvature_50_100mm", "curvature_100_250mm", "curvature_250_500mm", "max_turn_150mm_deg"};
   std::vector<DistributionPanel> panels;
   for (const char* key : shown)
     for (const Metric& m : Metrics()) {

@@ -353,14 +353,34 @@ void AppendWinding(const Vector3d& b, double wind, const Vector3d& lateral, Rng&
     k->push_back(c);
 }
 
+// appends the corners of the rectum, from the anus to the rectosigmoid
+// junction about 150 mm up the sacrum: three lateral flexures (the valves of
+// Houston) swinging 12-28 mm to alternate sides, about 50 mm apart, along the
+// sacral curve, so the rectum turns 25-100 deg in every 40 mm as the three
+// real colons' first 150 mm do (20-130 deg; ours, measured); the junction
+// itself is a sharp flexure
+void AppendRectum(double sc, Rng& rng, std::vector<Corner>* k) {
+  const Vector3d a = k->back().p, b = sc * Vector3d(10, 150, -15);
+  const Vector3d sacral = sc * Vector3d(0, 0, -35);
+  const double first_side = Uniform(rng, 0, 1) < 0.5 ? -1.0 : 1.0;
+  for (int i = 0; i < 3; ++i) {
+    const double u = (i + Uniform(rng, 0.35, 0.65)) / 3;
+    const double swing_mm = (i % 2 ? -first_side : first_side) * Uniform(rng, 8, 22);
+    const Vector3d across(sc * swing_mm, 0, Uniform(rng, -8, 8));
+    k->push_back({a + u * (b - a) + std::sin(M_PI * u) * sacral + across, Uniform(rng, 16, 24)});
+  }
+  k->push_back({b, kWindFilletMm});
+}
+
 // the acute bends a design asks for: its flexure rate over its length
 int TargetBends(const Design& d) { return static_cast<int>(std::lround(d.bends_per_m * d.length_mm / 1000.0)); }
 
 std::vector<Corner> Layout(const Design& d, double correction_mm, int bend_change, Rng& rng, LayoutMarks* marks) {
   const double sc = d.body_scale;
-  std::vector<Corner> k = {{{0, 0, 0}, 0}, {sc * Vector3d(0, 90, -35), 80}, {sc * Vector3d(10, 150, -15), 50}};
+  std::vector<Corner> k = {{{0, 0, 0}, 0}};
+  AppendRectum(sc, rng, &k);
   Jitter(&k, 6, rng);
-  marks->rectosigmoid = 2;
+  marks->rectosigmoid = static_cast<int>(k.size()) - 1;
   const Vector3d d0 = sc * Vector3d(115 + Uniform(rng, -15, 15), 210 + Uniform(rng, -25, 25), -10);
   const Vector3d sf = d0 + Vector3d(Uniform(rng, -10, 15), d.descending_mm, Uniform(rng, -25, 0));
   const Vector3d hf(sc * (-115 + Uniform(rng, -15, 15)), sf.y() - Uniform(rng, 0, 70), Uniform(rng, -15, 15));

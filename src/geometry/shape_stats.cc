@@ -95,6 +95,28 @@ std::vector<double> CurvatureSpectrum(const Centerline& c, const std::vector<dou
   return rms;
 }
 
+double MaxTurning(const Centerline& c, double window_mm) {
+  constexpr double kStepMm = 10.0;
+  const int n = static_cast<int>(std::floor(c.length_mm() / kStepMm));
+  if (n < 2) return 0;
+  // turn[i]: the angle between chords i-1 -> i and i -> i+1 (stations k step apart)
+  std::vector<double> turn(n, 0.0);
+  Eigen::Vector3d prev = (c.PointAt(kStepMm) - c.PointAt(0)).normalized();
+  for (int i = 1; i < n; ++i) {
+    const Eigen::Vector3d next = (c.PointAt((i + 1) * kStepMm) - c.PointAt(i * kStepMm)).normalized();
+    turn[i] = std::atan2(prev.cross(next).norm(), prev.dot(next));
+    prev = next;
+  }
+  const int w = std::max(1, static_cast<int>(std::lround(window_mm / kStepMm)));
+  double sum = 0, best = 0;
+  for (int i = 0; i < n; ++i) {
+    sum += turn[i];
+    if (i >= w) sum -= turn[i - w];
+    best = std::max(best, sum);
+  }
+  return best * 180.0 / M_PI;
+}
+
 ShapeStats ComputeShapeStats(const ColonModel& model) {
   ShapeStats s;
   s.name = model.name;
@@ -110,6 +132,7 @@ ShapeStats ComputeShapeStats(const ColonModel& model) {
   double total = 0;
   for (double r : s.curvature_rms_per_m) total += r * r;
   s.curvature_rms_total_per_m = std::sqrt(total);
+  s.max_turn_deg = MaxTurning(c, kTurnWindowMm);
   if (!model.vertex_radius_mm.empty()) {
     std::vector<double> r(model.vertex_radius_mm.begin(), model.vertex_radius_mm.end());
     std::sort(r.begin(), r.end());

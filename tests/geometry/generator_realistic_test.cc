@@ -162,6 +162,24 @@ TEST(GeneratorRealisticTest, DistributionCoversThePublishedPopulations) {
   EXPECT_GT(w.p90, 1.2);
 }
 
+// the real colons' rectums turn 20-130 deg in every 40 mm of their first
+// 150 mm; a straight rectum teaches a policy nothing of the first bends
+TEST(GeneratorRealisticTest, TheRectumWinds) {
+  for (uint64_t seed = 0; seed < 6; ++seed) {
+    const ColonModel m = Realistic(seed);
+    double most_deg = 0;
+    for (double s = 20; s <= 130; s += 10) {
+      const Eigen::Vector3d a = m.centerline.TangentAt(s - 20), b = m.centerline.TangentAt(s + 20);
+      most_deg = std::max(most_deg, std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180 / M_PI);
+    }
+    EXPECT_GT(most_deg, 35.0) << seed;
+    // and turns over its first 300 mm as much as a sigmoid's flexures do
+    std::vector<Eigen::Vector3d> p;
+    for (double s = 0; s <= 300; s += 1) p.push_back(m.centerline.PointAt(s));
+    EXPECT_GT(MaxTurning(Centerline(p), 300), 200.0) << seed;
+  }
+}
+
 TEST(GeneratorRealisticTest, ColonSpecsNameASeed) {
   uint64_t seed = 0;
   EXPECT_TRUE(ParseGeneratedSpec("gen:realistic:42", &seed));

@@ -89,6 +89,37 @@ TEST(ShapeStatsTest, CircleArcCurvatureMatchesItsRadius) {
   EXPECT_GT(rms[4], rms[0] + rms[1] + rms[2]);
 }
 
+TEST(ShapeStatsTest, MaxTurningCountsTheTightestStretch) {
+  // a straight line turns nowhere; a semicircle of radius 30 turns 180 deg
+  // in its 94 mm, of which its 10 mm chords see 8 turns of 19.1 deg (153:
+  // they round off a bend's last chord at either end); of radius 200 (628
+  // mm of arc) a 150 mm window holds 150 / 200 rad = 43 deg
+  EXPECT_NEAR(MaxTurning(Straight(600), 150), 0.0, 1e-6);
+  EXPECT_NEAR(MaxTurning(Semicircle(30), 150), 8 * 2 * std::asin(5.0 / 30) * 180 / M_PI, 2.0);
+  EXPECT_NEAR(MaxTurning(Semicircle(200), 150), 150.0 / 200.0 * 180.0 / M_PI, 2.0);
+  // a straight run, then a tight S (two 90 deg turns of radius 20 in
+  // opposite ways), then straight: the window finds the S, 180 deg in all
+  // less what the chords round off
+  std::vector<Eigen::Vector3d> p;
+  for (int i = 0; i < 200; ++i) p.emplace_back(0, i, 0);
+  for (int i = 0; i <= 100; ++i) {
+    const double a = 0.5 * M_PI * i / 100;
+    p.emplace_back(20 - 20 * std::cos(a), 200 + 20 * std::sin(a), 0);
+  }
+  for (int i = 1; i <= 100; ++i) {
+    const double a = 0.5 * M_PI * i / 100;
+    p.emplace_back(20 + 20 * std::sin(a), 220 + 20 - 20 * std::cos(a), 0);
+  }
+  for (int i = 1; i < 200; ++i) p.emplace_back(40, 240 + i, 0);
+  EXPECT_GT(MaxTurning(Centerline(p), 150), 150.0);
+  EXPECT_LT(MaxTurning(Centerline(p), 150), 185.0);
+  // sub-millimetre jitter (0.3 mm, alternating) along a straight line adds
+  // little turning against a sigmoid's 300-600 deg
+  std::vector<Eigen::Vector3d> q;
+  for (int i = 0; i <= 600; ++i) q.emplace_back(0.3 * ((i * 7919) % 3 - 1), 0, i);
+  EXPECT_LT(MaxTurning(Centerline(q), 150), 70.0);
+}
+
 TEST(ShapeStatsTest, PercentilesAndRanks) {
   std::vector<double> v;
   for (int i = 100; i >= 0; --i) v.push_back(i);  // 0..100, unsorted

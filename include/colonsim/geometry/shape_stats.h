@@ -37,6 +37,9 @@ struct ShapeStats {
   // rms curvature (rad/m) in each band of kCurvatureBandEdgesMm, and overall
   std::vector<double> curvature_rms_per_m;
   double curvature_rms_total_per_m = 0;
+  // the most the centreline turns within kTurnWindowMm of its arc (deg,
+  // MaxTurning): how tightly a stretch such as a sigmoid winds on itself
+  double max_turn_deg = 0;
   // wall distance from the centreline over all vertices, and the narrowest
   // free lumen of the radius profile (folds count); 0 without a mesh
   double radius_p10_mm = 0, radius_median_mm = 0, radius_p90_mm = 0, radius_min_mm = 0;
@@ -55,6 +58,16 @@ std::vector<SegmentTortuosity> SegmentTortuosities(const Centerline& c, const st
 // of the tangent at 1 mm steps; the squares of the bands sum to the mean
 // squared curvature resolved between the outer edges
 std::vector<double> CurvatureSpectrum(const Centerline& c, const std::vector<double>& band_edges_mm);
+
+// the arc over which ShapeStats::max_turn_deg adds up turning (mm, ours:
+// about one sigmoid's worth of flexures)
+inline constexpr double kTurnWindowMm = 150.0;
+
+// the most total turning (deg, the sum of the angles between successive
+// chord tangents at 10 mm stations) within any `window_mm` of the centreline;
+// the 10 mm chords keep sub-millimetre jitter of a CT centreline from adding
+// turns. A centreline shorter than the window counts whole.
+double MaxTurning(const Centerline& c, double window_mm);
 
 ShapeStats ComputeShapeStats(const ColonModel& model);
 
