@@ -79,6 +79,13 @@ int64_t StepsOf(const std::string& name, const std::string& latest_path) {
   return steps;
 }
 
+// the name of the checkpoint taken after `steps` env steps (latest.txt holds it)
+std::string CheckpointName(int64_t steps) {
+  char name[64];
+  std::snprintf(name, sizeof name, "step_%010lld", static_cast<long long>(steps));
+  return name;
+}
+
 // a copy of `from` at `to`, replacing it; Error naming both on failure
 void CopyRunFile(const fs::path& from, const fs::path& to) {
   std::error_code ec;
@@ -183,11 +190,16 @@ RunStart RunStore::Branch(const std::string& checkpoint, const std::string& conf
                 " does not exist; hint: name a step_N.ckpt in another run's checkpoints/ folder");
   const RunStart start = Load(ckpt.string(), "choose another checkpoint", net, adam);
   const fs::path json = fs::path(ckpt).replace_extension(".json");
-  CopyRunFile(ckpt, CheckpointPath(ckpt.filename().string()));
-  CopyRunFile(json, CheckpointPath(json.filename().string()));
+  const std::string name = CheckpointName(start.state.steps);
+  CopyRunFile(ckpt, CheckpointPath(name + ".ckpt"));
+  CopyRunFile(json, CheckpointPath(name + ".json"));
   WriteFileAtomic(Path("config.yaml"), "# continued from " + fs::absolute(ckpt).string() + "\n" + config_text);
-  WriteFileAtomic(Path(kLatest), ckpt.stem().string());
-  KeepCurveRows((ckpt.parent_path().parent_path() / kCurve).string(), start.state.curve_rows);
+  WriteFileAtomic(Path(kLatest), name);
+  // a run's checkpoint has its curve in the run folder; a shipped policy
+  // (assets/policies/NAME.ckpt) has it beside itself as NAME_learning_curve.csv
+  const fs::path run_curve = ckpt.parent_path().parent_path() / kCurve;
+  const fs::path own_curve = fs::path(ckpt).replace_filename(ckpt.stem().string() + "_" + kCurve);
+  KeepCurveRows((fs::exists(run_curve) ? run_curve : own_curve).string(), start.state.curve_rows);
   return start;
 }
 
@@ -207,9 +219,7 @@ void RunStore::KeepCurveRows(const std::string& source, int64_t rows) {
 
 void RunStore::SaveCheckpoint(const nn::Net& net, nn::Adam* adam, int64_t keep_every_steps, bool final,
                               TrainerState* state) {
-  char name_buf[64];
-  std::snprintf(name_buf, sizeof name_buf, "step_%010lld", static_cast<long long>(state->steps));
-  const std::string name = name_buf, latest = Path(kLatest);
+  const std::string name = CheckpointName(state->steps), latest = Path(kLatest);
   const std::string previous = LatestName();
   const int64_t previous_steps = previous.empty() ? 0 : StepsOf(previous, latest);
   const int64_t k = keep_every_steps, kept_before = state->kept_steps;

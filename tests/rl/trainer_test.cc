@@ -182,6 +182,21 @@ TEST_F(TrainerTest, KeepsBranchPointsAndContinuesFromThem) {
   EXPECT_EQ(first.rfind("# continued from ", 0), 0u) << first;
   EXPECT_TRUE(fs::exists(dir_ / "b" / "policy.ckpt"));
 
+  // a checkpoint shipped with its state and curve beside it (NAME.ckpt,
+  // NAME.json, NAME_learning_curve.csv) continues as the run's own does
+  fs::create_directories(dir_ / "shipped");
+  fs::copy_file(dir_ / "a" / "checkpoints" / "step_0000000512.ckpt", dir_ / "shipped" / "pol.ckpt");
+  fs::copy_file(dir_ / "a" / "checkpoints" / "step_0000000512.json", dir_ / "shipped" / "pol.json");
+  fs::copy_file(dir_ / "a" / "learning_curve.csv", dir_ / "shipped" / "pol_learning_curve.csv");
+  TrainOptions d = Options("d");
+  d.config_path = b.config_path;
+  d.from_checkpoint = (dir_ / "shipped" / "pol.ckpt").string();
+  Train(d, nullptr, nullptr);
+  const auto rd = ReadCurve((dir_ / "d" / "learning_curve.csv").string());
+  ASSERT_EQ(rd.size(), rb.size());
+  for (size_t i = 0; i < rd.size(); ++i)
+    if (rd[i].steps <= 512) EXPECT_EQ(rd[i].policy_loss, ra[i].policy_loss) << i;
+
   // --from with --resume, or from nothing, is refused
   TrainOptions c = Options("c");
   c.from_checkpoint = b.from_checkpoint;
