@@ -1,0 +1,56 @@
+// The realistic family's large-scale route (generator_layout.cc): where the
+// rectum, sigmoid, descending, transverse and ascending colons run and fold,
+// as corners of a polyline that FilletPath rounds. generator_realistic.cc
+// draws the Design, and kinks, relaxes and sweeps the path along it.
+#ifndef COLONSIM_GEOMETRY_GENERATOR_LAYOUT_H_
+#define COLONSIM_GEOMETRY_GENERATOR_LAYOUT_H_
+
+#include <Eigen/Core>
+#include <array>
+#include <random>
+#include <vector>
+
+#include "generator_internal.h"
+
+namespace colonsim::geometry::internal {
+
+using Rng = std::mt19937_64;
+
+inline double Uniform(Rng& rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
+
+// what one seed draws before the path is built
+struct Design {
+  double length_mm, bends_per_m;
+  // Gray's Anatomy: descending about 25 cm; ascending 12-20 cm plus a 6 cm
+  // caecum (the chords between their flexures)
+  double descending_mm, ascending_mm;
+  // arc over chord of the descending and ascending colons: retroperitoneal,
+  // mostly straight, winding over the psoas and kidneys (1.0-1.5, ours)
+  double descending_wind, ascending_wind;
+  // the abdomen's size, independent of the colon's length (adult abdominal
+  // widths vary by about 15%, ours): a long colon folds into the same frame
+  double body_scale;
+  double sigmoid_share;                // of the redundant length, the rest goes to the transverse
+  bool sigmoid_alpha, transverse_loop;  // loop styles: alpha / N sigmoid, gamma loop / plain sag
+  LumenDesign tube;
+  std::array<double, 3> kink_amplitude_mm, kink_wavelength_mm, kink_phase;
+  std::array<Eigen::Vector3d, 3> kink_direction;
+};
+
+// where the layout's landmarks sit: indices into the corner list
+struct LayoutMarks {
+  int rectosigmoid = 0, descending = 0, splenic = 0, hepatic = 0;
+};
+
+// the acute bends a design asks for: its flexure rate over its length
+int TargetBends(const Design& d);
+
+// the corners of the whole route, anus to caecum, for a design whose
+// redundant segments (sigmoid, transverse) take `correction_mm` more arc and
+// `bend_change` more acute corners than it asks for; `marks` receives where
+// the landmarks' corners sit
+std::vector<Corner> Layout(const Design& d, double correction_mm, int bend_change, Rng& rng, LayoutMarks* marks);
+
+}  // namespace colonsim::geometry::internal
+
+#endif  // COLONSIM_GEOMETRY_GENERATOR_LAYOUT_H_
