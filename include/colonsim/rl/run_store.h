@@ -90,8 +90,9 @@ class RunStore {
   // a new run from another run's checkpoint (its step_N.ckpt, or that path
   // without the extension) loaded into `net` and `adam`: copies it in,
   // writes config.yaml with a first line naming it, and the other run's
-  // curve up to it (a shipped NAME.ckpt: NAME_learning_curve.csv beside it). Throws Error, before writing anything, if the folder
-  // holds a run or the checkpoint is missing or corrupt.
+  // curve up to it (for a shipped NAME.ckpt, NAME_learning_curve.csv beside
+  // it). Throws Error, before writing anything, if the folder holds a run or
+  // the checkpoint is missing or corrupt.
   RunStart Branch(const std::string& checkpoint, const std::string& config_text, nn::Net* net, nn::Adam* adam);
 
   // saves step_N (N = state->steps) with `net` and `adam` and names it in
