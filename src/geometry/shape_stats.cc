@@ -99,7 +99,7 @@ double MaxTurning(const Centerline& c, double window_mm) {
   constexpr double kStepMm = 10.0;
   const int n = static_cast<int>(std::floor(c.length_mm() / kStepMm));
   if (n < 2) return 0;
-  // turn[i]: the angle between chords i-1 -> i and i -> i+1 (stations k step apart)
+  // turn[i]: the angle between the chords into and out of station i (kStepMm apart)
   std::vector<double> turn(n, 0.0);
   Eigen::Vector3d prev = (c.PointAt(kStepMm) - c.PointAt(0)).normalized();
   for (int i = 1; i < n; ++i) {

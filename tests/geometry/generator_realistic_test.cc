@@ -173,7 +173,8 @@ TEST(GeneratorRealisticTest, TheRectumWinds) {
       most_deg = std::max(most_deg, std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180 / M_PI);
     }
     EXPECT_GT(most_deg, 35.0) << seed;
-    // and turns over its first 300 mm as much as a sigmoid's flexures do
+    // and its first 300 mm turn more than 200 deg in all (over 10 mm chords;
+    // the real colons: 859-898)
     std::vector<Eigen::Vector3d> p;
     for (double s = 0; s <= 300; s += 1) p.push_back(m.centerline.PointAt(s));
     EXPECT_GT(MaxTurning(Centerline(p), 300), 200.0) << seed;
