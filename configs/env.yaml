@@ -79,4 +79,4 @@ colon:                          # how a mesh is taken in (src/geometry: intake.h
     max_dent_slope: 0.7         # -, mm of growth per mm of surface where the wall is held back (ours)
     surface_smoothing_mm: 3     # mm, scale of the factor's final smoothing over the surface (ours)
     max_factor: 3               # -, largest radial scale (ours)
-    max_repair_passes: 8        # -, passes that cut growth where the wall came too close, crossed itself or a triangle flipped (ours)
+    max_repair_passes: 16       # -, passes that cut growth where the wall came too close, crossed itself or a triangle flipped (ours)

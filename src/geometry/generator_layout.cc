@@ -201,45 +201,104 @@ void AppendWinding(const Vector3d& b, double wind, const Vector3d& lateral, Rng&
 }
 
 // appends the corners of the rectum, from the anus to the rectosigmoid
-// junction about 150 mm up the sacrum: three lateral flexures (the valves of
-// Houston) swinging 8-22 mm to alternate sides, about 50 mm apart, along the
-// sacral curve: at its sharpest the rectum turns 60-110 deg within 40 mm
-// (the three real colons' first 150 mm: 119-138 deg; ours, measured). The
-// junction is gentle, so the rectum adds about one acute bend, as the real
-// colons have one in their first 100 mm
-void AppendRectum(double sc, Rng& rng, std::vector<Corner>* k) {
-  const Vector3d a = k->back().p, b = sc * Vector3d(10, 150, -15);
+// junction d.rectum_mm up the sacrum: three lateral flexures (the valves of
+// Houston) swinging 8-22 mm to alternate sides, a third of the rectum apart,
+// along the sacral curve: at its sharpest the rectum turns 60-110 deg within
+// 40 mm (the three real colons' first 150 mm: 119-138 deg; ours, measured).
+// The junction itself is gentle: the sigmoid's curl (AppendCurl) follows it
+void AppendRectum(const Design& d, Rng& rng, std::vector<Corner>* k) {
+  const double sc = d.body_scale;
+  const Vector3d a = k->back().p, b = sc * Vector3d(10, d.rectum_mm, -15);
   const Vector3d sacral = sc * Vector3d(0, 0, -35);
   const double first_side = Uniform(rng, 0, 1) < 0.5 ? -1.0 : 1.0;
   for (int i = 0; i < 3; ++i) {
     const double u = (i + Uniform(rng, 0.35, 0.65)) / 3;
-    const double swing_mm = (i % 2 ? -first_side : first_side) * Uniform(rng, 8, 22);
+    const double swing_mm = (i % 2 ? -first_side : first_side) * Uniform(rng, 5, 14) * d.rectum_mm / 150;
     const Vector3d across(sc * swing_mm, 0, Uniform(rng, -8, 8));
     k->push_back({a + u * (b - a) + std::sin(M_PI * u) * sacral + across, Uniform(rng, 16, 24)});
   }
   k->push_back({b, kWindFilletMm});
 }
 
+// the corners per degree of a curl's turn: each turns about 60 deg, so its
+// fillets trace the curl's radius of curvature
+constexpr double kCurlCornerDeg = 60.0;
+// the straight run out of a curl before the sigmoid's route turns it (mm)
+constexpr double kCurlExitMm = 40.0;
+
+// the corners of a curl from `from` heading along `t`, its first turn towards
+// `towards` (a unit vector across t): see AppendCurl
+std::vector<Corner> CurlCorners(const Design& d, const Vector3d& from, Vector3d t, Vector3d towards) {
+  std::vector<Corner> corners;
+  const int n = static_cast<int>(std::lround(d.curl_turn_deg / kCurlCornerDeg));
+  if (n < 1) return corners;
+  const double turn = d.curl_turn_deg * M_PI / 180 / n, twist = d.curl_twist_deg * M_PI / 180;
+  const double tangent_mm = d.curl_radius_mm * std::tan(turn / 2);
+  // the first fillet takes at most half its incoming leg, as every fillet does
+  Vector3d p = from + 2 * tangent_mm * t;
+  for (int i = 0; i < n; ++i) {
+    corners.push_back({p, d.curl_radius_mm});
+    const Vector3d next = std::cos(turn) * t + std::sin(turn) * towards;
+    towards = (std::cos(turn) * towards - std::sin(turn) * t).normalized();
+    t = next.normalized();
+    towards = std::cos(twist) * towards + std::sin(twist) * t.cross(towards);
+    p += (i + 1 < n ? 2 * tangent_mm : tangent_mm + kCurlExitMm) * t;
+  }
+  corners.push_back({p, kWindFilletMm});
+  return corners;
+}
+
+// appends the curl of the proximal sigmoid from the last corner on: corners
+// whose fillets meet, so the path runs on one radius of curvature through
+// d.curl_turn_deg, the plane of its turn twisting d.curl_twist_deg about the
+// path at each corner (a corkscrew, so the curl clears itself). On a radius
+// of 20-28 mm each 40 mm of the curl turn 80-115 deg, so however far it turns
+// the curl is about one acute bend, as the real colons' proximal sigmoids
+// turn 90-130 deg within 40 mm over 60-140 mm of their first 250 mm
+// (centrelines smoothed over 8 mm; ours, measured). Of 24 sides for its first
+// turn, the curl takes the one that leaves it heading most nearly towards
+// `next`, so the sigmoid's route goes on from it without another sharp turn.
+void AppendCurl(const Design& d, const Vector3d& next, std::vector<Corner>* k) {
+  if (k->size() < 2) return;
+  const Vector3d from = k->back().p, t = (from - (*k)[k->size() - 2].p).normalized();
+  const Vector3d e = t.unitOrthogonal();
+  std::vector<Corner> best;
+  double best_cos = -2;
+  for (int i = 0; i < 24; ++i) {
+    const double side = 2 * M_PI * i / 24;
+    std::vector<Corner> c = CurlCorners(d, from, t, std::cos(side) * e + std::sin(side) * t.cross(e));
+    if (c.size() < 2) return;
+    const Vector3d out = (c.back().p - c[c.size() - 2].p).normalized();
+    const double cos = out.dot((next - c.back().p).normalized());
+    if (cos > best_cos) best_cos = cos, best = std::move(c);
+  }
+  k->insert(k->end(), best.begin(), best.end());
+}
+
 }  // namespace
+
+double CurlArcMm(const Design& d) { return d.curl_radius_mm * d.curl_turn_deg * M_PI / 180 + kCurlExitMm; }
 
 int TargetBends(const Design& d) { return static_cast<int>(std::lround(d.bends_per_m * d.length_mm / 1000.0)); }
 
 std::vector<Corner> Layout(const Design& d, double correction_mm, int bend_change, Rng& rng, LayoutMarks* marks) {
   const double sc = d.body_scale;
   std::vector<Corner> k = {{{0, 0, 0}, 0}};
-  AppendRectum(sc, rng, &k);
+  AppendRectum(d, rng, &k);
   Jitter(&k, 6, rng);
   marks->rectosigmoid = static_cast<int>(k.size()) - 1;
   const Vector3d d0 = sc * Vector3d(115 + Uniform(rng, -15, 15), 210 + Uniform(rng, -25, 25), -10);
+  AppendCurl(d, d0, &k);
   const Vector3d sf = d0 + Vector3d(Uniform(rng, -10, 15), d.descending_mm, Uniform(rng, -25, 0));
   const Vector3d hf(sc * (-115 + Uniform(rng, -15, 15)), sf.y() - Uniform(rng, 0, 70), Uniform(rng, -15, 15));
   const Vector3d caecum = hf + Vector3d(Uniform(rng, -10, 10), -d.ascending_mm, Uniform(rng, -5, 20));
-  // fixed parts: rectum (~155 mm), descending, ascending, flexure allowance
-  const double fixed = 155 * sc + d.descending_wind * d.descending_mm + d.ascending_wind * d.ascending_mm + 40;
+  // fixed parts: rectum, sigmoid curl, descending, ascending, flexure allowance
+  const double fixed =
+      (d.rectum_mm + 5) * sc + CurlArcMm(d) + d.descending_wind * d.descending_mm + d.ascending_wind * d.ascending_mm + 40;
   const double redundant = std::max(0.0, d.length_mm + correction_mm - fixed);
   const double sigmoid = d.sigmoid_share * redundant, transverse = redundant - sigmoid;
-  // acute flexures beyond the splenic and hepatic ones (plus `bend_change`), split by arc
-  const int extra = std::max(0, TargetBends(d) - 2 + bend_change);
+  // acute flexures beyond the splenic and hepatic ones and the curl (plus `bend_change`), split by arc
+  const int extra = std::max(0, TargetBends(d) - 3 + bend_change);
   const int n_sig = static_cast<int>(std::lround(extra * sigmoid / std::max(1.0, redundant)));
   // the abdomen about 30 x 45 x 25 cm (left-right, cranial, anterior); the
   // sigmoid in the pelvis and lower abdomen, the transverse colon hanging

@@ -24,6 +24,10 @@ struct Design {
   // Gray's Anatomy: descending about 25 cm; ascending 12-20 cm plus a 6 cm
   // caecum (the chords between their flexures)
   double descending_mm, ascending_mm;
+  // the rectum's chord, anus to rectosigmoid junction (Gray's Anatomy: the
+  // rectum 12-15 cm long; the real colons' centrelines reach the sigmoid's
+  // curl 60-100 mm in)
+  double rectum_mm;
   // arc over chord of the descending and ascending colons: retroperitoneal,
   // mostly straight, winding over the psoas and kidneys (1.0-1.5, ours)
   double descending_wind, ascending_wind;
@@ -35,12 +39,19 @@ struct Design {
   LumenDesign tube;
   std::array<double, 3> kink_amplitude_mm, kink_wavelength_mm, kink_phase;
   std::array<Eigen::Vector3d, 3> kink_direction;
+  // the curl of the proximal sigmoid past the rectosigmoid junction: how far
+  // it turns in all, its radius of curvature and how much the plane of its
+  // turn twists per corner (see AppendCurl)
+  double curl_turn_deg, curl_radius_mm, curl_twist_deg;
 };
 
 // where the layout's landmarks sit: indices into the corner list
 struct LayoutMarks {
   int rectosigmoid = 0, descending = 0, splenic = 0, hepatic = 0;
 };
+
+// the arc a design's sigmoid curl takes, its exit run included (mm)
+double CurlArcMm(const Design& d);
 
 // the acute bends a design asks for: its flexure rate over its length
 int TargetBends(const Design& d);

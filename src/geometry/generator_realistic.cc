@@ -89,9 +89,17 @@ Design Draw(const RealisticParams& p, Rng& rng) {
   d.ascending_mm = d.body_scale * Uniform(rng, 180, 260);
   d.descending_wind = Uniform(rng, 1.0, 1.5);
   d.ascending_wind = Uniform(rng, 1.0, 1.5);
+  // the proximal sigmoid's curl (AppendCurl): 120-300 deg on a radius of
+  // 20-28 mm (tighter, insufflation folds its inner wall), twisting 10-35 deg per corner either way (ours: the real
+  // colons' first 300 mm turn 600-680 deg along centrelines smoothed over 8
+  // mm, the family's without a curl 380-540)
+  d.rectum_mm = Uniform(rng, 100, 150);
+  d.curl_turn_deg = Uniform(rng, 120, 300);
+  d.curl_radius_mm = Uniform(rng, 20, 28);
+  d.curl_twist_deg = (Uniform(rng, 0, 1) < 0.5 ? -1 : 1) * Uniform(rng, 10, 35);
   // a short colon has little to spare: the winding takes at most what keeps
-  // the fixed parts (rectum, descending, ascending) within 75% of its length
-  const double base_mm = 155 * d.body_scale + d.descending_mm + d.ascending_mm + 40;
+  // the fixed parts (rectum, curl, descending, ascending) within 75% of its length
+  const double base_mm = (d.rectum_mm + 5) * d.body_scale + internal::CurlArcMm(d) + d.descending_mm + d.ascending_mm + 40;
   const double wind_mm = (d.descending_wind - 1) * d.descending_mm + (d.ascending_wind - 1) * d.ascending_mm;
   const double keep = std::clamp((0.75 * d.length_mm - base_mm) / std::max(1.0, wind_mm), 0.0, 1.0);
   d.descending_wind = 1 + keep * (d.descending_wind - 1);

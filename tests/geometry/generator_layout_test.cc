@@ -24,6 +24,10 @@ Design MidDesign() {
   d.sigmoid_share = 0.5;
   d.sigmoid_alpha = false;
   d.transverse_loop = false;
+  d.rectum_mm = 150;
+  d.curl_turn_deg = 240;
+  d.curl_radius_mm = 22;
+  d.curl_twist_deg = 20;
   return d;
 }
 
@@ -60,6 +64,39 @@ TEST(GeneratorLayoutTest, TheRectumWindsThroughItsFlexures) {
     EXPECT_LT(arc[marks.rectosigmoid], 260.0) << seed;
   }
   EXPECT_GT(sum_deg / seeds, 60.0);
+}
+
+// the longest stretch within [from_mm, to_mm] along which every window_mm
+// turns past 90 deg
+double LongestAcuteRunMm(const Centerline& c, double from_mm, double to_mm, double window_mm) {
+  double run = 0, longest = 0;
+  for (double s = from_mm; s <= to_mm; s += 1) {
+    const bool acute = c.TangentAt(s - window_mm / 2).dot(c.TangentAt(s + window_mm / 2)) < 0;
+    run = acute ? run + 1 : 0;
+    longest = std::max(longest, run);
+  }
+  return longest;
+}
+
+// the real colons' proximal sigmoids turn 90-130 deg within 40 mm over 60-140
+// mm; the curl past the junction (240 deg on a 22 mm radius, 92 mm of arc)
+// does so over most of its length, a corkscrew
+TEST(GeneratorLayoutTest, TheSigmoidCurlsPastTheJunction) {
+  const Design d = MidDesign();
+  const double radius = d.curl_radius_mm, turn = d.curl_turn_deg * M_PI / 180;
+  // the curl starts one fillet tangent (60 deg corners) past the junction
+  const double start_mm = radius * std::tan(M_PI / 6), arc_mm = radius * turn;
+  for (uint64_t seed = 0; seed < 4; ++seed) {
+    LayoutMarks marks;
+    std::vector<double> arc;
+    const Centerline c = Route(d, seed, 0, &marks, &arc);
+    const double j = arc[marks.rectosigmoid];
+    EXPECT_GE(LongestAcuteRunMm(c, j, j + start_mm + arc_mm, 40), 0.6 * arc_mm) << seed;
+    // the twist lifts the curl out of its plane: its ends lie farther apart
+    // than on a flat arc of the same radius and turn
+    const double flat_chord_mm = 2 * radius * std::sin(turn / 2);
+    EXPECT_GT((c.PointAt(j + start_mm + arc_mm) - c.PointAt(j + start_mm)).norm(), flat_chord_mm + 3) << seed;
+  }
 }
 
 TEST(GeneratorLayoutTest, LandmarksRunInOrderAndCorrectionLengthens) {

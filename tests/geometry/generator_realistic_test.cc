@@ -57,6 +57,7 @@ TEST(GeneratorRealisticTest, ShippedModelsStayByteIdentical) {
 }
 
 TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
+  int inflated = 0;
   for (uint64_t seed = 0; seed < 6; ++seed) {
     RealisticParams p;
     p.seed = seed;
@@ -83,10 +84,15 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
       }
     EXPECT_EQ(touching, 0) << seed;
     // insufflated as a collapsed CT colon: wider, held off its other loops,
-    // no triangle turned over or crossing another that did not at rest
-    const InsufflationReport ins = Insufflate(m, RealisticParams{}.insufflation);
-    EXPECT_TRUE(ins.applied) << seed;
-    EXPECT_GT(ins.after.median_mm, ins.before.median_mm + 4) << seed;
+    // no triangle turned over or crossing another that did not at rest; a
+    // swept colon already as wide as an inflated one is left as it is
+    const InsufflationConfig inflate = RealisticParams{}.insufflation;
+    const InsufflationReport ins = Insufflate(m, inflate);
+    inflated += ins.applied;
+    if (ins.applied)
+      EXPECT_GT(ins.after.median_mm, ins.before.median_mm + 4) << seed;
+    else
+      EXPECT_GE(MeasureRadii(m).median_mm, inflate.inflated_median_mm) << seed;
     EXPECT_EQ(ins.flipped_triangles, 0) << seed;
     EXPECT_EQ(ins.new_crossings, 0) << seed;
     EXPECT_EQ(ins.loop_gap_violations, 0) << seed;
@@ -95,6 +101,7 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
     ASSERT_EQ(generated.mesh.vertices_mm.size(), m.mesh.vertices_mm.size());
     EXPECT_EQ(generated.mesh.vertices_mm[100], m.mesh.vertices_mm[100]) << "the generator insufflates as Insufflate does";
   }
+  EXPECT_GE(inflated, 4) << "most swept colons are narrower than inflated ones";
 }
 
 TEST(GeneratorRealisticTest, SameSeedSameColonOtherSeedOtherColon) {

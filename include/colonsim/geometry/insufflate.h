@@ -28,7 +28,7 @@ struct InsufflationConfig {
   double max_dent_slope = 0.7;       // -, where the wall is held back, its growth rises by at most this many mm per mm along the surface (ours)
   double surface_smoothing_mm = 3;   // mm, scale of the inflation factor's final smoothing over the surface (ours)
   double max_factor = 3;             // -, largest radial scale (ours)
-  int max_repair_passes = 8;         // -, passes that cut the growth where the inflated wall came too close to another part, crossed itself or turned a triangle over (ours)
+  int max_repair_passes = 16;        // -, passes that cut the growth where the inflated wall came too close to another part, crossed itself or turned a triangle over (ours)
   bool operator==(const InsufflationConfig&) const = default;
 };
 
