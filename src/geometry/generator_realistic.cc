@@ -89,11 +89,12 @@ Design Draw(const RealisticParams& p, Rng& rng) {
   d.ascending_mm = d.body_scale * Uniform(rng, 180, 260);
   d.descending_wind = Uniform(rng, 1.0, 1.5);
   d.ascending_wind = Uniform(rng, 1.0, 1.5);
-  // the proximal sigmoid's curl (AppendCurl): 120-300 deg on a radius of
-  // 20-28 mm (tighter, insufflation folds its inner wall), twisting 10-35 deg per corner either way (ours: the real
-  // colons' first 300 mm turn 600-680 deg along centrelines smoothed over 8
-  // mm, the family's without a curl 380-540)
   d.rectum_mm = Uniform(rng, 100, 150);
+  // the proximal sigmoid's curl (AppendCurl): 120-300 deg on a radius of
+  // 20-28 mm (on a tighter one insufflation folds its inner wall), twisting
+  // 10-35 deg per corner either way (ours: along centrelines smoothed over 8
+  // mm the real colons' first 300 mm turn 600-680 deg, the family's without
+  // a curl 380-540)
   d.curl_turn_deg = Uniform(rng, 120, 300);
   d.curl_radius_mm = Uniform(rng, 20, 28);
   d.curl_twist_deg = (Uniform(rng, 0, 1) < 0.5 ? -1 : 1) * Uniform(rng, 10, 35);
