@@ -289,6 +289,7 @@ std::vector<Corner> Layout(const Design& d, double correction_mm, int bend_chang
   marks->rectosigmoid = static_cast<int>(k.size()) - 1;
   const Vector3d d0 = sc * Vector3d(115 + Uniform(rng, -15, 15), 210 + Uniform(rng, -25, 25), -10);
   AppendCurl(d, d0, &k);
+  marks->curl_end = static_cast<int>(k.size()) - 1;
   const Vector3d sf = d0 + Vector3d(Uniform(rng, -10, 15), d.descending_mm, Uniform(rng, -25, 0));
   const Vector3d hf(sc * (-115 + Uniform(rng, -15, 15)), sf.y() - Uniform(rng, 0, 70), Uniform(rng, -15, 15));
   const Vector3d caecum = hf + Vector3d(Uniform(rng, -10, 10), -d.ascending_mm, Uniform(rng, -5, 20));

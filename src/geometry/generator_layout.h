@@ -48,6 +48,7 @@ struct Design {
 // where the layout's landmarks sit: indices into the corner list
 struct LayoutMarks {
   int rectosigmoid = 0, descending = 0, splenic = 0, hepatic = 0;
+  int curl_end = 0;  // the corner the sigmoid's curl leaves by
 };
 
 // the arc a design's sigmoid curl takes, its exit run included (mm)

@@ -154,13 +154,17 @@ std::array<internal::Lobe, internal::kLobes> DrawLobes(uint64_t seed) {
 }
 
 // the path with its local kinks: small sinusoidal displacements across the
-// tangent, faded in and out over the first and last 60 mm
-std::vector<Vector3d> AddKinks(const Centerline& c, const Design& d) {
+// tangent, faded in and out over the first and last 60 mm and over 30 mm
+// either side of the sigmoid's curl (arc `curl_from_mm` to `curl_to_mm`),
+// which keeps its one radius and so stays one acute bend
+std::vector<Vector3d> AddKinks(const Centerline& c, const Design& d, double curl_from_mm, double curl_to_mm) {
   std::vector<Vector3d> out;
   const double len = c.length_mm();
   for (double s = 0; s <= len; s += 1.0) {
     const Vector3d t = c.TangentAt(s);
-    const double fade = internal::Smoothstep(0, 60, s) * internal::Smoothstep(0, 60, len - s);
+    const double curl = internal::Smoothstep(curl_from_mm - 30, curl_from_mm, s) *
+                        (1 - internal::Smoothstep(curl_to_mm, curl_to_mm + 30, s));
+    const double fade = internal::Smoothstep(0, 60, s) * internal::Smoothstep(0, 60, len - s) * (1 - curl);
     Vector3d p = c.PointAt(s);
     for (int k = 0; k < 3; ++k) {
       const Vector3d across = d.kink_direction[k] - d.kink_direction[k].dot(t) * t;
@@ -229,7 +233,9 @@ Path TracePath(const Design& d, int draw, const RealisticParams& params, Rng& rn
     Path path;
     const std::vector<Corner> layout = Layout(d, correction_mm, BendChange(draw), rng, &path.marks);
     const Centerline smooth(internal::Resample(internal::FilletPath(layout, &path.corner_arc_mm), 1.0));
-    const Centerline relaxed(internal::RelaxTightBends(AddKinks(smooth, d), min_bend_mm));
+    const double curl_from_mm = path.corner_arc_mm[path.marks.rectosigmoid];
+    const double curl_to_mm = path.corner_arc_mm[path.marks.curl_end];
+    const Centerline relaxed(internal::RelaxTightBends(AddKinks(smooth, d, curl_from_mm, curl_to_mm), min_bend_mm));
     // relaxing and separating change the path locally: each corner is found
     // again where the relaxed path passes nearest it, and separating keeps arcs
     internal::FollowArcs(smooth, relaxed, &path.corner_arc_mm);
