@@ -461,18 +461,18 @@ void Trainer::Checkpoint(bool final) {
 
 // ppo.init_policy, checked before the run folder is made: a readable policy
 // of the run's net
-void CheckInitPolicy(const TrainConfig& cfg) {
-  const std::string& policy = cfg.ppo.init_policy;
+// the checkpoint a run starts from (`what`: the flag or key that names it)
+// holds this run's net: checked before the run makes its colons
+void CheckStartPolicy(const std::string& what, const std::string& policy, const TrainConfig& cfg) {
   const std::string hint = "; hint: name a policy checkpoint of this net (e.g. assets/policies/dvc_c0.ckpt), "
                            "relative to where colonsim runs";
   nn::NetConfig net;
   try {
     net = nn::ReadCheckpointConfig(policy);
   } catch (const Error& e) {
-    throw Error("ppo.init_policy: " + std::string(e.what()) + hint);
+    throw Error(what + ": " + std::string(e.what()) + hint);
   }
-  if (!(net == cfg.net))
-    throw Error("ppo.init_policy: " + policy + " holds a different net from this run's" + hint);
+  if (!(net == cfg.net)) throw Error(what + ": " + policy + " holds a different net from this run's" + hint);
 }
 
 }  // namespace
@@ -485,7 +485,10 @@ TrainSummary Train(const TrainOptions& opt, const std::atomic<bool>* stop,
                 "choose one");
   TrainConfig cfg = LoadTrainConfig(opt.config_path);
   if (opt.seed_override >= 0) cfg.ppo.seed = static_cast<uint64_t>(opt.seed_override);
-  if (!opt.resume && opt.from_checkpoint.empty() && !cfg.ppo.init_policy.empty()) CheckInitPolicy(cfg);
+  if (!opt.from_checkpoint.empty())
+    CheckStartPolicy("--from", opt.from_checkpoint, cfg);
+  else if (!opt.resume && !cfg.ppo.init_policy.empty())
+    CheckStartPolicy("ppo.init_policy", cfg.ppo.init_policy, cfg);
   Trainer trainer(cfg, opt, stop, on_checkpoint);
   return trainer.Run();
 }

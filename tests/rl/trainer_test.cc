@@ -104,6 +104,18 @@ TEST_F(TrainerTest, BadInputFailsBeforeAnyWork) {
   o.config_path = (dir_ / "range.yaml").string();
   EXPECT_THROW(Train(o, nullptr, nullptr), colonsim::Error);
 
+  // a --from checkpoint that is not there is named before the run starts
+  TrainOptions from = Options("from");
+  from.from_checkpoint = (dir_ / "nowhere" / "step_0000000100.ckpt").string();
+  try {
+    Train(from, nullptr, nullptr);
+    ADD_FAILURE() << "a missing --from checkpoint was accepted";
+  } catch (const colonsim::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--from: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(from.from_checkpoint), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "from"));
+
   // a corrupt checkpoint on --resume is refused
   Train(Options("c"), nullptr, nullptr);
   const std::string name = [&] {
@@ -194,8 +206,10 @@ TEST_F(TrainerTest, KeepsBranchPointsAndContinuesFromThem) {
   Train(d, nullptr, nullptr);
   const auto rd = ReadCurve((dir_ / "d" / "learning_curve.csv").string());
   ASSERT_EQ(rd.size(), rb.size());
-  for (size_t i = 0; i < rd.size(); ++i)
-    if (rd[i].steps <= 512) EXPECT_EQ(rd[i].policy_loss, ra[i].policy_loss) << i;
+  for (size_t i = 0; i < rd.size(); ++i) {
+    if (rd[i].steps > 512) continue;
+    EXPECT_EQ(rd[i].policy_loss, ra[i].policy_loss) << i;
+  }
 
   // --from with --resume, or from nothing, is refused
   TrainOptions c = Options("c");
