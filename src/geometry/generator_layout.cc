@@ -11,7 +11,7 @@ namespace {
 using Eigen::Vector3d;
 
 // fillet radius of a sharp flexure: tight enough to turn > 90 deg within 40
-// mm (40 / 22 rad = 104 deg), wide enough for a lumen of min_radius_mm inside
+// mm (40 / 22 rad = 104 deg), wide enough for a lumen of bend_radius_mm inside
 // it (ours)
 constexpr double kAcuteFilletLoMm = 16.0, kAcuteFilletHiMm = 22.0;
 constexpr double kGentleFilletMm = 70.0;

@@ -43,6 +43,8 @@ struct Design {
   // it turns in all, its radius of curvature and how much the plane of its
   // turn twists per corner (see AppendCurl)
   double curl_turn_deg, curl_radius_mm, curl_twist_deg;
+  // passes of the path are pushed apart to hold two lumens this wide
+  double pass_radius_mm;
 };
 
 // where the layout's landmarks sit: indices into the corner list

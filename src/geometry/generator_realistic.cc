@@ -214,13 +214,13 @@ struct Path {
 };
 
 // the path of one draw: the layout filleted, kinked, its tight bends
-// relaxed, its passes pushed apart to a lumen of pass_radius_mm each
+// relaxed, its passes pushed apart to a lumen of d.pass_radius_mm each
 // and clearance_mm between them; laid out again with its length corrected
 // (secant steps on the correction) until within 2% of the design's, the
 // closest of six passes kept. `rng` ends where the draw's layout left it.
 Path TracePath(const Design& d, int draw, const RealisticParams& params, Rng& rng) {
-  const double min_bend_mm = (params.min_radius_mm + 2.0) / internal::kBendRadiusShare;
-  const double gap_mm = 2 * params.pass_radius_mm + params.clearance_mm;
+  const double min_bend_mm = (params.bend_radius_mm + 2.0) / internal::kBendRadiusShare;
+  const double gap_mm = 2 * d.pass_radius_mm + params.clearance_mm;
   // as BuildLumenProfile pairs stations: 1.2 pi times a 20 mm lumen radius
   const double exclusion_mm = 1.2 * M_PI * 20.0;
   const Rng start = rng;
@@ -285,12 +285,17 @@ ColonModel GenerateRealisticColon(const RealisticParams& params, const std::stri
     throw Error("realistic colon generator: ring_vertices must be >= 8 and ring_step_mm in [1, 10]");
   if (!(params.length_lo_mm >= 600 && params.length_hi_mm >= params.length_lo_mm && params.length_hi_mm <= 4000))
     throw Error("realistic colon generator: length range must lie in [600, 4000] mm, lo <= hi");
+  if (!(params.pass_radius_lo_mm >= params.min_radius_mm && params.pass_radius_hi_mm >= params.pass_radius_lo_mm))
+    throw Error("realistic colon generator: pass radius range must lie above min_radius_mm, lo <= hi");
   Rng rng(params.seed * 0xD1B54A32D192ED03ull + 7);
   // the design (length, flexure rate, radii, folds) is drawn once; a shape
   // that fails is drawn again with the same design, so the accepted colons
   // keep the design's distribution
   Design d = Draw(params, rng);
   d.tube.lobes = DrawLobes(params.seed);
+  // from its own stream, so the path does not depend on the range
+  Rng pass_rng(params.seed * 0x9E3779B97F4A7C15ull + 17);
+  d.pass_radius_mm = Uniform(pass_rng, params.pass_radius_lo_mm, params.pass_radius_hi_mm);
   Candidate best;
   for (int draw = 0; draw < kMaxDraws; ++draw) {
     Candidate shape;

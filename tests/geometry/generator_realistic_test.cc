@@ -68,9 +68,9 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
     EXPECT_EQ(m.landmarks.front().name, "rectum");
     EXPECT_EQ(m.landmarks.back().name, "caecum");
     for (size_t i = 1; i < m.landmarks.size(); ++i) EXPECT_GT(m.landmarks[i].arc_mm, m.landmarks[i - 1].arc_mm);
-    // the free lumen (folds count) fits the 14 mm capsule everywhere
+    // the free lumen (folds count) holds the 14 mm capsule everywhere
     const float narrowest = *std::min_element(m.radius_profile_mm.begin(), m.radius_profile_mm.end());
-    EXPECT_GE(narrowest, 9.0f) << seed;
+    EXPECT_GE(narrowest, 7.0f) << seed;
     // passes of the swept tube farther apart along it than half a turn of
     // its widest radius keep their walls apart: centre distance >= both radii
     const std::vector<double> r = OuterRadius(m);
@@ -102,6 +102,31 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
     EXPECT_EQ(generated.mesh.vertices_mm[100], m.mesh.vertices_mm[100]) << "the generator insufflates as Insufflate does";
   }
   EXPECT_GE(inflated, 4) << "most swept colons are narrower than inflated ones";
+}
+
+// loops pressed together, as in the collapsed real colons (narrowest free
+// lumen 6.9-8.7 mm): passes held apart for two 8 mm lumens narrow the lumen
+// below the default's 10 mm, and insufflation still keeps the wall whole
+TEST(GeneratorRealisticTest, LoopsPressedTogetherStayClosedAndClear) {
+  int narrowed = 0;
+  for (uint64_t seed = 0; seed < 4; ++seed) {
+    RealisticParams p;
+    p.seed = seed;
+    p.min_radius_mm = 7.5;
+    p.pass_radius_lo_mm = p.pass_radius_hi_mm = 8;
+    p.insufflation.enabled = false;
+    ColonModel m = GenerateRealisticColon(p, "pressed");
+    EXPECT_TRUE(IsClosed(m.mesh)) << seed;
+    const float narrowest = *std::min_element(m.radius_profile_mm.begin(), m.radius_profile_mm.end());
+    EXPECT_GE(narrowest, 7.0f) << seed;
+    narrowed += narrowest < 10;
+    const InsufflationReport ins = Insufflate(m, RealisticParams{}.insufflation);
+    EXPECT_EQ(ins.flipped_triangles, 0) << seed;
+    EXPECT_EQ(ins.new_crossings, 0) << seed;
+    EXPECT_EQ(ins.loop_gap_violations, 0) << seed;
+    EXPECT_TRUE(IsClosed(m.mesh)) << seed;
+  }
+  EXPECT_GE(narrowed, 1);
 }
 
 TEST(GeneratorRealisticTest, SameSeedSameColonOtherSeedOtherColon) {

@@ -57,8 +57,10 @@ struct RealisticParams {
   double fold_spacing_lo_mm = 20.0;  // haustra 2-4 cm long (Gray's Anatomy)
   double fold_spacing_hi_mm = 40.0;  // haustra 2-4 cm long (Gray's Anatomy)
   double kink_amplitude_mm = 5.0;    // largest local kink, wavelength 20-150 mm (ours)
-  double min_radius_mm = 10.0;       // narrowest free lumen: the 14 mm capsule passes (ours)
-  double pass_radius_mm = 15.0;      // passes of the path are pushed apart to hold two lumens this wide (ours)
+  double min_radius_mm = 10.0;       // narrowest free lumen: the 14 mm capsule passes (ours; the real colons' 6.9-8.7 mm)
+  double bend_radius_mm = 10.0;      // narrowest lumen on the inside of a bend: bends are relaxed to hold it (ours)
+  double pass_radius_lo_mm = 15.0;   // passes of the path are pushed apart to hold two lumens this wide, drawn per colon from lo..hi (ours)
+  double pass_radius_hi_mm = 15.0;   // (ours; loops pressed together, lo 8 and min_radius_mm 7.5, narrow the lumen to 9.7-13.5 mm, p10-p90)
   double clearance_mm = 4.0;         // gap kept between the walls of neighbouring passes (as insufflation)
   InsufflationConfig insufflation;   // how the swept colon is inflated, as a loaded one (insufflate.h; enabled: false keeps it as swept)
 };
