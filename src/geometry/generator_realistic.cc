@@ -91,7 +91,8 @@ Design Draw(const RealisticParams& p, Rng& rng) {
   d.ascending_wind = Uniform(rng, 1.0, 1.5);
   d.rectum_mm = Uniform(rng, 100, 150);
   // the proximal sigmoid's curl (AppendCurl): 120-300 deg on a radius of
-  // 20-28 mm (on a tighter one insufflation folds its inner wall), twisting
+  // 20-28 mm (on 18-26 mm insufflation made one of six colons' wall cross
+  // itself), twisting
   // 10-35 deg per corner either way (ours: along centrelines smoothed over 8
   // mm the real colons' first 300 mm turn 600-680 deg, the family's without
   // a curl 380-540)
@@ -100,7 +101,8 @@ Design Draw(const RealisticParams& p, Rng& rng) {
   d.curl_twist_deg = (Uniform(rng, 0, 1) < 0.5 ? -1 : 1) * Uniform(rng, 10, 35);
   // a short colon has little to spare: the winding takes at most what keeps
   // the fixed parts (rectum, curl, descending, ascending) within 75% of its length
-  const double base_mm = (d.rectum_mm + 5) * d.body_scale + internal::CurlArcMm(d) + d.descending_mm + d.ascending_mm + 40;
+  const double base_mm =
+      (d.rectum_mm + 5) * d.body_scale + internal::CurlArcMm(d) + d.descending_mm + d.ascending_mm + 40;
   const double wind_mm = (d.descending_wind - 1) * d.descending_mm + (d.ascending_wind - 1) * d.ascending_mm;
   const double keep = std::clamp((0.75 * d.length_mm - base_mm) / std::max(1.0, wind_mm), 0.0, 1.0);
   d.descending_wind = 1 + keep * (d.descending_wind - 1);

@@ -459,10 +459,9 @@ void Trainer::Checkpoint(bool final) {
   MaybeDieForTest(ranks_, state_.steps);
 }
 
-// ppo.init_policy, checked before the run folder is made: a readable policy
-// of the run's net
 // the checkpoint a run starts from (`what`: the flag or key that names it)
-// holds this run's net: checked before the run makes its colons
+// is a readable policy of this run's net: checked before the run folder is
+// made and the run makes its colons
 void CheckStartPolicy(const std::string& what, const std::string& policy, const TrainConfig& cfg) {
   const std::string hint = "; hint: name a policy checkpoint of this net (e.g. assets/policies/dvc_c0.ckpt), "
                            "relative to where colonsim runs";
