@@ -202,10 +202,12 @@ void AppendWinding(const Vector3d& b, double wind, const Vector3d& lateral, Rng&
 
 // appends the corners of the rectum, from the anus to the rectosigmoid
 // junction d.rectum_mm up the sacrum: three lateral flexures (the valves of
-// Houston) swinging 8-22 mm to alternate sides, a third of the rectum apart,
-// along the sacral curve: at its sharpest the rectum turns 60-110 deg within
-// 40 mm (the three real colons' first 150 mm: 119-138 deg; ours, measured).
-// The junction itself is gentle: the sigmoid's curl (AppendCurl) follows it
+// Houston) swinging 5-14 mm (for a 150 mm rectum; in proportion to its
+// length) to alternate sides, a third of the rectum apart, along the sacral
+// curve. They seldom turn past 90 deg within 40 mm (11 of 40 colons): the
+// first sharp turn is the sigmoid's curl (AppendCurl), which follows the
+// gentle junction, as the real colons' first 60 mm turn 10-70 deg within 40
+// mm (centrelines smoothed over 8 mm; ours, measured)
 void AppendRectum(const Design& d, Rng& rng, std::vector<Corner>* k) {
   const double sc = d.body_scale;
   const Vector3d a = k->back().p, b = sc * Vector3d(10, d.rectum_mm, -15);
