@@ -61,8 +61,8 @@ int TargetBends(const Design& d);
 
 // the corners of the whole route, anus to caecum, for a design whose
 // redundant segments (sigmoid, transverse) take `correction_mm` more arc and
-// `bend_change` more acute corners than it asks for; `marks` receives where
-// the landmarks' corners sit
+// `bend_change` more acute corners than it asks for (fewer when negative);
+// `marks` receives where the landmarks' corners sit
 std::vector<Corner> Layout(const Design& d, double correction_mm, int bend_change, Rng& rng, LayoutMarks* marks);
 
 }  // namespace colonsim::geometry::internal

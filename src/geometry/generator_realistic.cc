@@ -24,13 +24,19 @@ using internal::Rng;
 using internal::TargetBends;
 using internal::Uniform;
 
-// a shape is kept when its acute bends reach the design's less one; not every
-// sharp corner turns past 90 deg within 40 mm, so draws place 0-2 corners
-// more than asked; a design whose flexures do not all fit takes, after
-// kBestOfDraws draws, the valid shape with the most acute bends so far
+// a shape is kept when its acute bends lie within the design's -1..+2; not
+// every sharp corner turns past 90 deg within 40 mm, and a long winding
+// segment may turn past it between corners, so draws place 2 corners fewer to
+// 2 more than asked; a design that no draw meets takes, after kBestOfDraws
+// draws, the valid shape nearest that band so far
 constexpr int kMaxDraws = 200;
 constexpr int kBestOfDraws = 24;
-int BendChange(int draw) { return draw % 3; }
+constexpr int kBendsBelow = 1, kBendsAbove = 2;
+int BendChange(int draw) { return std::array{0, 1, 2, -1, -2}[draw % 5]; }
+// how far `bends` lies outside the band about `target` (0: inside)
+int BendMiss(int bends, int target) {
+  return std::max({0, target - kBendsBelow - bends, bends - target - kBendsAbove});
+}
 // the whole centreline fits an abdomen and pelvis this large along each axis
 // (mm: left-right, cranio-caudal anus to diaphragm, antero-posterior; adult
 // abdominal cavity about 30-35 x 45 x 25 cm, Gray's Anatomy, plus the lumen)
@@ -298,6 +304,7 @@ ColonModel GenerateRealisticColon(const RealisticParams& params, const std::stri
   // from its own stream, so the path does not depend on the range
   Rng pass_rng(params.seed * 0x9E3779B97F4A7C15ull + 17);
   d.pass_radius_mm = Uniform(pass_rng, params.pass_radius_lo_mm, params.pass_radius_hi_mm);
+  const int target = TargetBends(d);
   Candidate best;
   for (int draw = 0; draw < kMaxDraws; ++draw) {
     Candidate shape;
@@ -309,9 +316,10 @@ ColonModel GenerateRealisticColon(const RealisticParams& params, const std::stri
         internal::BuildLumenProfile(cl, shape.marks, d.tube, params.min_radius_mm, params.clearance_mm,
                                     &shape.profile)) {
       shape.acute_bends = CountAcuteBends(cl);
-      if (shape.acute_bends > best.acute_bends) best = std::move(shape);
+      if (best.acute_bends < 0 || BendMiss(shape.acute_bends, target) < BendMiss(best.acute_bends, target))
+        best = std::move(shape);
     }
-    if (best.acute_bends >= TargetBends(d) - 1 || (draw + 1 >= kBestOfDraws && best.acute_bends >= 0))
+    if (best.acute_bends >= 0 && (BendMiss(best.acute_bends, target) == 0 || draw + 1 >= kBestOfDraws))
       return Build(best, params, name);
   }
   throw Error("realistic colon generator: no valid colon for seed " + std::to_string(params.seed) + " in " +

@@ -105,15 +105,15 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
 }
 
 // loops pressed together, as in the collapsed real colons (narrowest free
-// lumen 6.9-8.7 mm): passes held apart for two 8 mm lumens narrow the lumen
-// below the default's 10 mm, and insufflation still keeps the wall whole
+// lumen 6.9-8.7 mm): passes all held apart for two 8 mm lumens, the low end
+// of the default range, narrow the lumen below 10 mm, and insufflation still
+// keeps the wall whole
 TEST(GeneratorRealisticTest, LoopsPressedTogetherStayClosedAndClear) {
   int narrowed = 0;
   for (uint64_t seed = 0; seed < 4; ++seed) {
     RealisticParams p;
     p.seed = seed;
-    p.min_radius_mm = 7.5;
-    p.pass_radius_lo_mm = p.pass_radius_hi_mm = 8;
+    p.pass_radius_hi_mm = p.pass_radius_lo_mm;
     p.insufflation.enabled = false;
     ColonModel m = GenerateRealisticColon(p, "pressed");
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
@@ -127,6 +127,25 @@ TEST(GeneratorRealisticTest, LoopsPressedTogetherStayClosedAndClear) {
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
   }
   EXPECT_GE(narrowed, 1);
+}
+
+// a long colon of few flexures (2.3-2.4 m at 3 per metre asks for 7) keeps
+// about that many (6-9) in most draws: its long sigmoid and transverse colon,
+// winding between few corners, would otherwise turn past 90 deg in 40 mm far
+// more often (11-15 in 5 of these 6 when the first shape of 6 or more is kept)
+TEST(GeneratorRealisticTest, AcuteBendsFollowTheDesignsRate) {
+  int kept = 0;
+  for (uint64_t seed = 0; seed < 6; ++seed) {
+    RealisticParams p;
+    p.seed = seed;
+    p.length_lo_mm = 2300;
+    p.length_hi_mm = 2400;
+    p.bends_per_m_lo = p.bends_per_m_hi = 3;
+    const int bends = ComputeShapeStats(GenerateRealisticColon(p, "few")).acute_bends;
+    EXPECT_GE(bends, 6) << seed;
+    kept += bends <= 9;
+  }
+  EXPECT_GE(kept, 4);
 }
 
 TEST(GeneratorRealisticTest, SameSeedSameColonOtherSeedOtherColon) {
