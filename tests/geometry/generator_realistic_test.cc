@@ -110,7 +110,7 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
 // keeps the wall whole
 TEST(GeneratorRealisticTest, LoopsPressedTogetherStayClosedAndClear) {
   int narrowed = 0;
-  for (uint64_t seed = 0; seed < 4; ++seed) {
+  for (uint64_t seed = 1; seed < 5; ++seed) {
     RealisticParams p;
     p.seed = seed;
     p.pass_radius_hi_mm = p.pass_radius_lo_mm;
