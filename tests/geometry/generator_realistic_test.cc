@@ -130,7 +130,7 @@ TEST(GeneratorRealisticTest, LoopsPressedTogetherStayClosedAndClear) {
 }
 
 // a long colon of few flexures (2.3-2.4 m at 3 per metre asks for 7) keeps
-// about that many (6-9) in most draws: its long sigmoid and transverse colon,
+// about that many (6-9) in most colons: its long sigmoid and transverse colon,
 // winding between few corners, would otherwise turn past 90 deg in 40 mm far
 // more often (11-15 in 5 of these 6 when the first shape of 6 or more is kept)
 TEST(GeneratorRealisticTest, AcuteBendsFollowTheDesignsRate) {
