@@ -29,6 +29,7 @@ const std::vector<MetricField>& Fields() {
       {"normalized_distance", [](const EpisodeMetrics& m) { return m.normalized_distance; }},
       {"average_ld", [](const EpisodeMetrics& m) { return m.average_ld; }},
       {"detected_fraction", [](const EpisodeMetrics& m) { return m.detected_fraction; }},
+      {"longest_blind_s", [](const EpisodeMetrics& m) { return m.longest_blind_s; }},
       {"jerk_index_cm_s3", [](const EpisodeMetrics& m) { return m.jerk_index_cm_s3; }},
       {"progress", [](const EpisodeMetrics& m) { return m.progress; }},
       {"steps", [](const EpisodeMetrics& m) { return m.steps; }},
@@ -115,13 +116,14 @@ EpisodeMetrics ComputeMetrics(const Episode& episode, const MetricsOptions& opti
   m.real_time_factor = episode.wall_clock_s > 0 ? m.sim_time_s / episode.wall_clock_s : kNaN;
   m.toi_s = TimeOfInsertion(episode, options.motion_threshold_mm);
   if (s.empty()) {
-    m.normalized_distance = m.average_ld = m.detected_fraction = m.jerk_index_cm_s3 = kNaN;
+    m.normalized_distance = m.average_ld = m.detected_fraction = m.longest_blind_s = m.jerk_index_cm_s3 = kNaN;
     m.mean_reward = kNaN;
     return m;
   }
 
   double ld_sum = 0;
   int detected = 0;
+  int blind_run = 0, longest_blind = 0;  // steps without a detected lumen, consecutive
   int perforations = 0, escapes = 0, outside = 0;
   bool checked = false;
   std::vector<Eigen::Vector3d> centers_mm, cameras_mm;
@@ -138,6 +140,8 @@ EpisodeMetrics ComputeMetrics(const Episode& episode, const MetricsOptions& opti
       ld_sum += r.ld;
       ++detected;
     }
+    blind_run = r.detected ? 0 : blind_run + 1;
+    longest_blind = std::max(longest_blind, blind_run);
     // the count is cumulative; max guards against a reset mid-record
     perforations = std::max(perforations, r.perforations);
     escapes = std::max(escapes, r.escapes);
@@ -158,6 +162,7 @@ EpisodeMetrics ComputeMetrics(const Episode& episode, const MetricsOptions& opti
   m.outside_steps = checked ? outside : kNaN;
   m.average_ld = detected > 0 ? ld_sum / detected : kNaN;
   m.detected_fraction = static_cast<double>(detected) / s.size();
+  m.longest_blind_s = longest_blind * episode.dt_s;
   m.manual_time_s = manual_steps * episode.dt_s;
   m.manual_time_fraction = static_cast<double>(manual_steps) / s.size();
   m.mean_reward = m.episode_return / s.size();

@@ -158,6 +158,18 @@ TEST(MetricsTest, AverageLdOnlyOverDetectedSteps) {
   EXPECT_TRUE(std::isnan(ComputeMetrics(e).average_ld));
 }
 
+TEST(MetricsTest, LongestBlindIsTheLongestRunWithoutALumen) {
+  // lost at steps 1-2, 4-7 and 9: the longest run is 4 steps
+  Episode e = MakeEpisode(10, [](double) { return Eigen::Vector3d::Zero(); });
+  const bool seen[] = {true, false, false, true, false, false, false, false, true, false};
+  for (int k = 0; k < 10; ++k) e.steps[k].detected = seen[k];
+  EXPECT_NEAR(ComputeMetrics(e).longest_blind_s, 4 * kDt, 1e-12);
+  for (auto& s : e.steps) s.detected = true;
+  EXPECT_EQ(ComputeMetrics(e).longest_blind_s, 0);
+  for (auto& s : e.steps) s.detected = false;
+  EXPECT_NEAR(ComputeMetrics(e).longest_blind_s, 10 * kDt, 1e-12);
+}
+
 TEST(MetricsTest, PerforationsProgressAndWallAreFinalOrMax) {
   Episode e = MakeEpisode(6, [](double) { return Eigen::Vector3d::Zero(); });
   const int perf[] = {0, 1, 1, 2, 3, 3};

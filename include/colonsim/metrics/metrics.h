@@ -60,6 +60,7 @@ struct EpisodeMetrics {
   double normalized_distance = 0;  // path_mm (the capsule centre's) / centreline length
   double average_ld = 0;           // over detected steps only
   double detected_fraction = 0;    // share of steps with the lumen detected
+  double longest_blind_s = 0;      // longest stretch of consecutive steps without a detected lumen
   double jerk_index_cm_s3 = 0;
   double progress = 0;  // furthest centreline fraction reached
   double steps = 0;
