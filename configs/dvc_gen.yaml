@@ -1,7 +1,7 @@
 # DVC_gen, beyond the paper: a policy for colons it has never seen. The paper's
 # network and PPO, fine-tuned from DVC_C0+C1 with the progress aids
 # (assets/policies/dvc_c0_c1_progress.ckpt: 1M steps on C0, then 500k on C1,
-# configs/dvc_c0_c1_progress.yaml) for 4M steps in which every episode draws
+# configs/dvc_c0_c1_progress.yaml) for 5.5M steps in which every episode draws
 # a colon of the realistic family (never the real CT colons of
 # ../shared/data: they are the test set) and its own look, sensor, tissue and
 # start (domain randomisation). Turning back ends the episode at a cost no
@@ -51,4 +51,4 @@ stages:
     generated: 64               # colons of the realistic family, none of them C0-C3 or a test colon (ours)
     family: realistic           # geometry::GenerateRealisticColon: loops, flexures, folds from anatomy (ours)
     generated_seed0: 2000       # their seeds are 2000..2063; the generalisation table tests 5000..5019 (ours)
-    steps: 4000000              # env steps (ours)
+    steps: 5500000              # env steps (ours)

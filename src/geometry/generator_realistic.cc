@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "colonsim/common/error.h"
 #include "colonsim/geometry/generator.h"
@@ -271,7 +272,58 @@ struct Candidate {
   int acute_bends = -1;
 };
 
-// the colon of a candidate: the lumen swept along its centreline, its ends closed
+// one collapsed stretch: its full narrowing over arc from_mm..to_mm, the wall
+// capped at radius_mm (x 1 -+ flattening front-back / sideways)
+struct Stretch {
+  double from_mm, to_mm, radius_mm, flattening;
+};
+
+// the collapsed stretches of a colon, from their own stream of the seed so
+// the path and the lumen a seed draws do not depend on them: the first in
+// the sigmoid, the others anywhere from the sigmoid to the ascending colon
+std::vector<Stretch> DrawStretches(const RealisticParams& p, const std::vector<Landmark>& marks) {
+  Rng rng(p.seed * 0x9E3779B97F4A7C15ull + 23);
+  const int n = static_cast<int>(std::floor(Uniform(rng, 0, p.collapsed_stretches_hi + 1 - 1e-9)));
+  std::vector<Stretch> out;
+  for (int k = 0; k < n; ++k) {
+    const double len = Uniform(rng, p.collapsed_length_lo_mm, p.collapsed_length_hi_mm);
+    const double lo = marks[1].arc_mm + 15, hi = (k == 0 ? marks[2].arc_mm : marks[7].arc_mm - 100) - len - 15;
+    const double from = Uniform(rng, lo, std::max(lo, hi));
+    out.push_back({from, from + len, Uniform(rng, p.collapsed_radius_lo_mm, p.collapsed_radius_hi_mm),
+                   Uniform(rng, 0, p.collapsed_flattening_hi)});
+  }
+  return out;
+}
+
+// moves the wall of each stretch towards the centreline: a vertex farther
+// out than the stretch's cap comes in to it (blended in over 15 mm either
+// end); nearer ones (folds, the inside of bends) stay
+void CollapseStretches(const std::vector<Stretch>& stretches, ColonModel& model) {
+  if (stretches.empty()) return;
+  const Centerline& cl = model.centerline;
+  for (size_t v = 0; v < model.mesh.vertices_mm.size(); ++v) {
+    const double s = model.vertex_arc_mm[v];
+    const Vector3d c = cl.PointAt(s), t = cl.TangentAt(s);
+    const Vector3d out = model.mesh.vertices_mm[v].cast<double>() - c;
+    const double r = out.norm();
+    if (r < 1e-6) continue;
+    // front to back is z (anterior); a stretch running along z flattens along x
+    Vector3d front = Vector3d::UnitZ() - t.z() * t;
+    if (front.norm() < 0.3) front = Vector3d::UnitX() - t.x() * t;
+    const double cos_front = out.dot(front.normalized()) / r;
+    double scale = 1.0;
+    for (const Stretch& k : stretches) {
+      const double w = internal::Smoothstep(k.from_mm - 15, k.from_mm, s) * (1 - internal::Smoothstep(k.to_mm, k.to_mm + 15, s));
+      const double cap = k.radius_mm * (1 - k.flattening * (2 * cos_front * cos_front - 1));
+      if (w > 0 && r > cap) scale = std::min(scale, (r - w * (r - cap)) / r);
+    }
+    model.mesh.vertices_mm[v] = (c + scale * out).cast<float>();
+  }
+  FinalizeColon(model);
+}
+
+// the colon of a candidate: the lumen swept along its centreline, its ends
+// closed, insufflated, its collapsed stretches narrowed
 ColonModel Build(const Candidate& s, const RealisticParams& params, const std::string& name) {
   const Centerline& cl = s.path.centerline;
   ColonModel model;
@@ -283,6 +335,7 @@ ColonModel Build(const Candidate& s, const RealisticParams& params, const std::s
   internal::CloseEnds(cl, rings, params.ring_vertices, s.profile.radius_mm.back(), last_normal, &model.mesh);
   FinalizeColon(model);
   Insufflate(model, params.insufflation);
+  CollapseStretches(DrawStretches(params, s.marks), model);
   return model;
 }
 
@@ -295,6 +348,12 @@ ColonModel GenerateRealisticColon(const RealisticParams& params, const std::stri
     throw Error("realistic colon generator: length range must lie in [600, 4000] mm, lo <= hi");
   if (!(params.pass_radius_lo_mm >= params.min_radius_mm && params.pass_radius_hi_mm >= params.pass_radius_lo_mm))
     throw Error("realistic colon generator: pass radius range must lie above min_radius_mm, lo <= hi");
+  if (!(params.collapsed_stretches_hi >= 0 && params.collapsed_length_lo_mm >= 10 &&
+        params.collapsed_length_hi_mm >= params.collapsed_length_lo_mm && params.collapsed_length_hi_mm <= 300 &&
+        params.collapsed_radius_lo_mm >= 3 && params.collapsed_radius_hi_mm >= params.collapsed_radius_lo_mm &&
+        params.collapsed_flattening_hi >= 0 && params.collapsed_flattening_hi < 0.5))
+    throw Error("realistic colon generator: collapsed stretches need a count >= 0, length 10-300 mm, radius >= 3 mm "
+                "(lo <= hi each) and flattening in [0, 0.5)");
   Rng rng(params.seed * 0xD1B54A32D192ED03ull + 7);
   // the design (length, flexure rate, radii, folds) is drawn once; a shape
   // that fails is drawn again with the same design, so the accepted colons

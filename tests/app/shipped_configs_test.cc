@@ -200,7 +200,7 @@ TEST(ShippedConfigsTest, DvcGenYaml) {
   realistic.generated = 64;
   realistic.family = "realistic";
   realistic.generated_seed0 = 2000;
-  realistic.steps = 4000000;
+  realistic.steps = 5500000;
   EXPECT_TRUE(t.stages[0] == realistic);
 }
 

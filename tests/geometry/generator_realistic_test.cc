@@ -62,6 +62,7 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
     RealisticParams p;
     p.seed = seed;
     p.insufflation.enabled = false;
+    p.collapsed_stretches_hi = 0;  // they narrow the lumen on purpose (CollapsedStretchesPressOnTheCapsule)
     ColonModel m = GenerateRealisticColon(p, "swept");
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
     ASSERT_EQ(m.landmarks.size(), 8u);
@@ -97,7 +98,8 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
     EXPECT_EQ(ins.new_crossings, 0) << seed;
     EXPECT_EQ(ins.loop_gap_violations, 0) << seed;
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
-    const ColonModel generated = Realistic(seed);
+    p.insufflation = inflate;
+    const ColonModel generated = GenerateRealisticColon(p, "inflated");
     ASSERT_EQ(generated.mesh.vertices_mm.size(), m.mesh.vertices_mm.size());
     EXPECT_EQ(generated.mesh.vertices_mm[100], m.mesh.vertices_mm[100]) << "the generator insufflates as Insufflate does";
   }
@@ -115,6 +117,7 @@ TEST(GeneratorRealisticTest, LoopsPressedTogetherStayClosedAndClear) {
     p.seed = seed;
     p.pass_radius_hi_mm = p.pass_radius_lo_mm;
     p.insufflation.enabled = false;
+    p.collapsed_stretches_hi = 0;
     ColonModel m = GenerateRealisticColon(p, "pressed");
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
     const float narrowest = *std::min_element(m.radius_profile_mm.begin(), m.radius_profile_mm.end());
@@ -127,6 +130,49 @@ TEST(GeneratorRealisticTest, LoopsPressedTogetherStayClosedAndClear) {
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
   }
   EXPECT_GE(narrowed, 1);
+}
+
+// collapsed stretches, as in the real colons' sigmoids (nearest vertex 6.1-7.4
+// mm from the centreline): the same colon without them differs only there,
+// its wall moved inwards, never out, and no further than the stretch's cap;
+// the first stretch lies in the sigmoid; in most colons the free lumen
+// narrows into the real colons' range (narrowest 6.9-8.7 mm; 9-13 mm
+// without stretches), in some below the capsule's 7 mm radius
+TEST(GeneratorRealisticTest, CollapsedStretchesPressOnTheCapsule) {
+  int pressing = 0, narrower = 0;
+  for (uint64_t seed = 0; seed < 6; ++seed) {
+    RealisticParams p;
+    p.seed = seed;
+    const ColonModel m = GenerateRealisticColon(p, "collapsed");
+    p.collapsed_stretches_hi = 0;
+    const ColonModel open = GenerateRealisticColon(p, "open");
+    ASSERT_EQ(m.mesh.vertices_mm.size(), open.mesh.vertices_mm.size());
+    EXPECT_TRUE(IsClosed(m.mesh)) << seed;
+    const double sigmoid_mm = m.landmarks[1].arc_mm, descending_mm = m.landmarks[2].arc_mm;
+    const double caecum_mm = m.landmarks[7].arc_mm;
+    int moved = 0, moved_in_sigmoid = 0;
+    for (size_t v = 0; v < m.mesh.vertices_mm.size(); ++v) {
+      const Eigen::Vector3d at = m.mesh.vertices_mm[v].cast<double>(), was = open.mesh.vertices_mm[v].cast<double>();
+      if ((at - was).norm() < 1e-4) continue;
+      ++moved;
+      const double s = open.vertex_arc_mm[v];
+      EXPECT_GE(s, sigmoid_mm) << seed;
+      EXPECT_LE(s, caecum_mm - 100 + 15) << seed;
+      moved_in_sigmoid += s < descending_mm + 15;
+      const Eigen::Vector3d c = m.centerline.PointAt(s);
+      const double r = (at - c).norm(), r_open = (was - c).norm();
+      EXPECT_LT(r, r_open) << seed << " vertex " << v;
+      EXPECT_GE(r, p.collapsed_radius_lo_mm * (1 - p.collapsed_flattening_hi) - 1e-3) << seed << " vertex " << v;
+    }
+    if (moved > 0) {
+      EXPECT_GT(moved_in_sigmoid, 0) << seed;
+    }
+    const float narrowest = *std::min_element(m.radius_profile_mm.begin(), m.radius_profile_mm.end());
+    pressing += narrowest < 8.7f;
+    narrower += narrowest < 7.0f;
+  }
+  EXPECT_GE(pressing, 3);
+  EXPECT_GE(narrower, 1);
 }
 
 // a long colon of few flexures (2.3-2.4 m at 3 per metre asks for 7) keeps
