@@ -3,6 +3,7 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -39,30 +40,48 @@ std::string RngText(const std::mt19937_64& rng) {
   return s.str();
 }
 
-Colons StageColons(const Stage& st) {
-  Colons out;
-  for (const auto& c : st.colons) {
+// one of a stage's colons: a named one (C0..C3 or a mesh file), else its
+// generated ones in seed order
+std::shared_ptr<const geometry::ColonModel> StageColon(const Stage& st, int k) {
+  if (k < static_cast<int>(st.colons.size())) {
+    const std::string& c = st.colons[k];
     try {
-      out.push_back(std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon(c)));
+      return std::make_shared<const geometry::ColonModel>(geometry::LoadNamedColon(c));
     } catch (const Error& e) {
       throw Error("stage '" + st.name + "': colon " + c + ": " + e.what());
     }
   }
-  for (int k = 0; k < st.generated; ++k) {
-    if (st.family == "realistic") {
-      geometry::RealisticParams p;
-      p.seed = st.generated_seed0 + k;
-      out.push_back(std::make_shared<const geometry::ColonModel>(
-          geometry::GenerateRealisticColon(p, "gen:realistic:" + std::to_string(p.seed))));
-      continue;
-    }
-    geometry::GeneratorParams p;
-    p.seed = st.generated_seed0 + k;
-    p.complexity = st.generated <= 1 ? st.complexity_lo
-                                     : st.complexity_lo + (st.complexity_hi - st.complexity_lo) * k / (st.generated - 1);
-    out.push_back(std::make_shared<const geometry::ColonModel>(
-        geometry::GenerateColon(p, "gen" + std::to_string(p.seed))));
+  const int g = k - static_cast<int>(st.colons.size());
+  if (st.family == "realistic") {
+    geometry::RealisticParams p;
+    p.seed = st.generated_seed0 + g;
+    return std::make_shared<const geometry::ColonModel>(
+        geometry::GenerateRealisticColon(p, "gen:realistic:" + std::to_string(p.seed)));
   }
+  geometry::GeneratorParams p;
+  p.seed = st.generated_seed0 + g;
+  p.complexity = st.generated <= 1 ? st.complexity_lo
+                                   : st.complexity_lo + (st.complexity_hi - st.complexity_lo) * g / (st.generated - 1);
+  return std::make_shared<const geometry::ColonModel>(geometry::GenerateColon(p, "gen" + std::to_string(p.seed)));
+}
+
+// a stage's colons, made on every thread of the pool (a realistic colon
+// takes seconds), with a line of progress per tenth when there are many
+Colons StageColons(const Stage& st, ThreadPool& pool) {
+  const int n = static_cast<int>(st.colons.size()) + st.generated;
+  Colons out(n);
+  TaskCounter work;
+  std::atomic<int> made{0};
+  const auto t0 = std::chrono::steady_clock::now();
+  pool.RunOnEach([&](int) {
+    for (uint32_t k = work.Claim(); k < static_cast<uint32_t>(n); k = work.Claim()) {
+      out[k] = StageColon(st, static_cast<int>(k));
+      const int done = ++made;
+      if (n >= 10 && done % (n / 10) == 0)
+        std::fprintf(stderr, "[train] stage '%s': %d of %d colons made, %.0f s\n", st.name.c_str(), done, n,
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+  });
   return out;
 }
 
@@ -265,10 +284,10 @@ class Trainer {
   const std::atomic<bool>* stop_;
   const std::function<void(const std::string&)>& on_checkpoint_;
   const Collective& ranks_;
+  ThreadPool pool_;  // makes the colons, steps the envs, runs the net and Adam
   std::vector<Colons> stage_colons_;  // this rank's share
   int64_t total_ = 0;  // env steps the run ends at (all ranks')
   std::unique_ptr<RunStore> store_;  // rank 0's alone
-  ThreadPool pool_;  // steps the envs, runs the net and Adam
   nn::Net net_;
   Learner learner_;
   RolloutBuffer buffer_;
@@ -285,14 +304,14 @@ Trainer::Trainer(const TrainConfig& config, const TrainOptions& options, const s
       stop_(stop),
       on_checkpoint_(on_checkpoint),
       ranks_(Collective::World()),
+      pool_(config.ppo.threads),
       stage_colons_([&] {  // every stage's colons load before any work starts
         std::vector<Colons> all;
         for (const auto& st : config.stages)
-          all.push_back(RankShare(StageColons(st), ranks_.rank(), ranks_.size()));
+          all.push_back(RankShare(StageColons(st, pool_), ranks_.rank(), ranks_.size()));
         return all;
       }()),
       store_(ranks_.rank() == 0 ? std::make_unique<RunStore>(options.out_dir) : nullptr),
-      pool_(config.ppo.threads),
       net_(config.net, pool_),
       learner_(&net_, config.ppo, &ranks_) {
   for (const auto& st : cfg_.stages) total_ += st.steps;

@@ -265,12 +265,13 @@ TEST_F(TrainerTest, StartsANewRunFromAPolicysWeights) {
   }
 }
 
-// DVC_gen's shape in small: colons of the realistic family, each episode
-// randomised; the curve shows episodes ended on both colons' stage
+// DVC_gen's shape in small: colons of the realistic family (made on both
+// threads), each episode randomised; the curve shows episodes ended on both
+// colons' stage
 TEST_F(TrainerTest, TrainsOnRealisticColonsWithRandomisation) {
   std::ofstream(dir_ / "gen.yaml")
       << "ppo:\n  num_envs: 2\n  time_horizon: 64\n  sequence_length: 16\n  minibatch_size: 32\n  epochs: 1\n"
-         "  threads: 1\nnet:\n  input_size: 64\nenv:\n  image_size: 64\n  horizon_steps: 100\n"
+         "  threads: 2\nnet:\n  input_size: 64\nenv:\n  image_size: 64\n  horizon_steps: 100\n"
          "randomization:\n  light_power: 0.4\n  noise_levels_max: 6\n  wall_stiffness: 0.5\n  start_tilt_deg: 10\n"
          "stages:\n  - generated: 2\n    family: realistic\n    generated_seed0: 2000\n    steps: 256\n";
   TrainOptions o = Options("gen");
