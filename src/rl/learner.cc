@@ -20,7 +20,8 @@ double Scheduled(Schedule s, double start, double floor, double progress) {
 }
 
 double TeacherCoef(const PpoConfig& c, double progress) {
-  return c.teacher_coef * std::max(0.0, 1.0 - progress / c.teacher_until);
+  if (progress < c.teacher_from) return 0.0;
+  return c.teacher_coef * std::max(0.0, 1.0 - (progress - c.teacher_from) / (c.teacher_until - c.teacher_from));
 }
 
 Learner::Learner(nn::Net* net, const PpoConfig& config, const Collective* ranks)

@@ -38,6 +38,7 @@ TrainConfig FromConfig(const Config& root) {
   p.value_coef = c.GetDouble("value_coef", p.value_coef, 0, 100);
   p.max_grad_norm = c.GetDouble("max_grad_norm", p.max_grad_norm, 0, 1e6);
   p.teacher_coef = c.GetDouble("teacher_coef", p.teacher_coef, 0, 100);
+  p.teacher_from = c.GetDouble("teacher_from", p.teacher_from, 0, 1);
   p.teacher_until = c.GetDouble("teacher_until", p.teacher_until, 1e-6, 1);
   p.lr_schedule = ReadSchedule(c, "lr_schedule", p.lr_schedule);
   p.entropy_schedule = ReadSchedule(c, "entropy_schedule", p.entropy_schedule);
@@ -49,6 +50,10 @@ TrainConfig FromConfig(const Config& root) {
   p.seed = c.GetUint64("seed", p.seed, 0, kMaxSeed);
   p.init_policy = c.GetString("init_policy", p.init_policy);
   const std::string where = c.where();
+  if (p.teacher_until <= p.teacher_from)
+    throw Error("config " + where + ": teacher_until (" + std::to_string(p.teacher_until) +
+                ") must lie after teacher_from (" + std::to_string(p.teacher_from) +
+                "); hint: both are shares of the run, the teacher's weight falls between them");
   if (p.time_horizon % p.sequence_length != 0)
     throw Error("config " + where + ": time_horizon must be a multiple of sequence_length (whole sequences)");
   if (p.minibatch_size % p.sequence_length != 0 || p.buffer_size() % p.minibatch_size != 0)

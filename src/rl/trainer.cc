@@ -428,13 +428,17 @@ void Trainer::RunSegment(const Stage& stage, TrainProgress* progress) {
   env::VecEnv envs(stage_colons_[state_.stage], cfg_.env, ppo.num_envs, pool_,
                    RankEnvSeed(ppo.seed, state_.stage, state_.segment, ranks_.rank()));
   RolloutCollector collector(&envs, &net_, 0);
-  // the teacher only while its weight is not yet 0
-  if (TeacherCoef(ppo, static_cast<double>(state_.steps) / total_) > 0) collector.SetTeacher(cfg_.teacher);
-  collector.set_rng_state(state_.collect_rng);
-  collector.Restart();
   const int64_t segment_start = state_.steps;
   const int64_t segment_end = std::min(
       {state_.steps + ppo.checkpoint_every_steps, state_.steps + (stage.steps - state_.stage_steps), total_});
+  // the teacher only where its weight is not 0 somewhere in the segment
+  const double teach_from = static_cast<double>(segment_start) / total_;
+  const double teach_to = static_cast<double>(segment_end) / total_;
+  if (TeacherCoef(ppo, teach_from) > 0 || TeacherCoef(ppo, teach_to) > 0 ||
+      (ppo.teacher_from > teach_from && ppo.teacher_from < teach_to))
+    collector.SetTeacher(cfg_.teacher);
+  collector.set_rng_state(state_.collect_rng);
+  collector.Restart();
   CurveWindow window;
   while (state_.steps < segment_end) {
     const IterationStats it = PpoIteration(ppo, static_cast<double>(state_.steps) / total_, &collector,

@@ -204,6 +204,24 @@ TEST(ShippedConfigsTest, DvcGenYaml) {
   EXPECT_TRUE(t.stages[0] == realistic);
 }
 
+// DVC_gen's branch onto the collapsed stretches: dvc_gen.yaml with the
+// teacher again from 4.0M to 4.75M of its 5.5M steps, and no init_policy
+// (it starts --from DVC_gen)
+TEST(ShippedConfigsTest, DvcGenCollapsedYaml) {
+  const rl::TrainConfig gen = LoadRun("dvc_gen.yaml"), t = LoadRun("dvc_gen_collapsed.yaml");
+  rl::PpoConfig ppo = gen.ppo;
+  ppo.init_policy.clear();
+  ppo.teacher_from = 0.7272727;
+  ppo.teacher_until = 0.8636364;
+  EXPECT_TRUE(t.ppo == ppo);
+  EXPECT_NEAR(t.ppo.teacher_from * 5.5e6, 4.0e6, 1);
+  EXPECT_NEAR(t.ppo.teacher_until * 5.5e6, 4.75e6, 1);
+  ExpectEnvEq(t.env, gen.env);
+  EXPECT_TRUE(t.teacher == gen.teacher);
+  ASSERT_EQ(t.stages.size(), 1u);
+  EXPECT_TRUE(t.stages[0] == gen.stages[0]);
+}
+
 // seeds and step counts are integers: a fraction or an exponent is refused,
 // not rounded, and the largest values in range are read exactly
 TEST(ShippedConfigsTest, SeedsAndStepsAreReadAsIntegers) {

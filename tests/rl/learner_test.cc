@@ -5,7 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
+
+#include "colonsim/common/config.h"
+#include "colonsim/common/error.h"
+#include "colonsim/rl/ppo_config.h"
 
 namespace colonsim::rl {
 namespace {
@@ -131,6 +136,32 @@ TEST(LearnerTest, OneUpdateFollowsTheAdvantagesAndLowersTheClippedLoss) {
   const LossStats loss_after = BatchLoss(after, b, ppo);
   EXPECT_LT(loss_after.policy, loss_before.policy);
   EXPECT_LT(loss_after.loss, loss_before.loss);
+}
+
+// the teacher's weight: teacher_coef at teacher_from, linearly to 0 at
+// teacher_until, 0 outside; from 0 by default, as a run taught from its start
+TEST(LearnerTest, TeacherWeightFallsBetweenItsShares) {
+  PpoConfig c;
+  c.teacher_coef = 2.0;
+  c.teacher_until = 0.5;
+  EXPECT_DOUBLE_EQ(TeacherCoef(c, 0.0), 2.0);
+  EXPECT_DOUBLE_EQ(TeacherCoef(c, 0.25), 1.0);
+  EXPECT_DOUBLE_EQ(TeacherCoef(c, 0.5), 0.0);
+  EXPECT_DOUBLE_EQ(TeacherCoef(c, 0.9), 0.0);
+  c.teacher_from = 0.7;  // a branch at 70% of the run, taught over the next 20%
+  c.teacher_until = 0.9;
+  EXPECT_DOUBLE_EQ(TeacherCoef(c, 0.69), 0.0);
+  EXPECT_DOUBLE_EQ(TeacherCoef(c, 0.7), 2.0);
+  EXPECT_NEAR(TeacherCoef(c, 0.8), 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(TeacherCoef(c, 0.95), 0.0);
+  // a window that ends before it starts is refused, naming both keys
+  try {
+    FromConfig(Config::LoadString("ppo:\n  teacher_from: 0.6\n  teacher_until: 0.5\nstages:\n  - colons: C0\n", "t"));
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("teacher_until"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("teacher_from"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

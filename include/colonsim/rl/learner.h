@@ -30,8 +30,8 @@ struct UpdateStats {
 // the value of a schedule at `progress` in [0, 1] of the run: ML-Agents'
 // linear decay goes from `start` to `floor`
 double Scheduled(Schedule s, double start, double floor, double progress);
-// the teacher term's weight at `progress`: ppo.teacher_coef falling
-// linearly to 0 at ppo.teacher_until of the run
+// the teacher term's weight at `progress`: 0 before ppo.teacher_from of the
+// run, then ppo.teacher_coef falling linearly to 0 at ppo.teacher_until
 double TeacherCoef(const PpoConfig& config, double progress);
 
 class Learner {
