@@ -281,6 +281,7 @@ struct Stretch {
 // the collapsed stretches of a colon, from their own stream of the seed so
 // the path and the lumen a seed draws do not depend on them: the first in
 // the sigmoid, the others anywhere from the sigmoid to the ascending colon
+// (`marks` in the order Landmarks gives them: 1 sigmoid, 2 descending, 7 caecum)
 std::vector<Stretch> DrawStretches(const RealisticParams& p, const std::vector<Landmark>& marks) {
   Rng rng(p.seed * 0x9E3779B97F4A7C15ull + 23);
   const int n = static_cast<int>(std::floor(Uniform(rng, 0, p.collapsed_stretches_hi + 1 - 1e-9)));

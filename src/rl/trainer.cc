@@ -431,11 +431,8 @@ void Trainer::RunSegment(const Stage& stage, TrainProgress* progress) {
   const int64_t segment_start = state_.steps;
   const int64_t segment_end = std::min(
       {state_.steps + ppo.checkpoint_every_steps, state_.steps + (stage.steps - state_.stage_steps), total_});
-  // the teacher only where its weight is not 0 somewhere in the segment
-  const double teach_from = static_cast<double>(segment_start) / total_;
-  const double teach_to = static_cast<double>(segment_end) / total_;
-  if (TeacherCoef(ppo, teach_from) > 0 || TeacherCoef(ppo, teach_to) > 0 ||
-      (ppo.teacher_from > teach_from && ppo.teacher_from < teach_to))
+  // the teacher only where the segment overlaps its window
+  if (ppo.teacher_coef > 0 && ppo.teacher_from * total_ < segment_end && ppo.teacher_until * total_ > segment_start)
     collector.SetTeacher(cfg_.teacher);
   collector.set_rng_state(state_.collect_rng);
   collector.Restart();
