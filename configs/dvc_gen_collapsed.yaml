@@ -1,13 +1,16 @@
 # DVC_gen's branch onto the realistic family's collapsed stretches, taught
-# again: `colonsim train --config configs/dvc_gen_collapsed.yaml --from
-# assets/policies/dvc_gen.ckpt --out runs/NAME` goes on from DVC_gen at 4.0M
-# steps (configs/dvc_gen.yaml) to 5.5M. PPO alone on the stretches, which
-# blind the camera as the real sigmoids do, left it turning back there
-# (assets/policies/metrics.md, "Collapsed stretches"); the oracle passes
-# them by the centreline it alone sees. So from the branch, at 4.0M of
-# 5.5M, the loss pulls the policy towards the oracle's rotations again,
-# fading out by 4.75M. Everything else as configs/dvc_gen.yaml. A branch:
-# without --from it would start from fresh weights.
+# again where it is blind: `colonsim train --config
+# configs/dvc_gen_collapsed.yaml --from assets/policies/dvc_gen.ckpt --out
+# runs/NAME` goes on from DVC_gen at 4.0M steps (configs/dvc_gen.yaml) to
+# 5.5M. PPO alone on the stretches, which blind the camera as the real
+# sigmoids do, left it turning back there (assets/policies/metrics.md,
+# "Collapsed stretches"); the oracle passes them by the centreline it alone
+# sees. So from the branch, at 4.0M of 5.5M, the loss pulls the policy
+# towards the oracle's rotations again, in the steps where the detector sees
+# no lumen only, a pull that fades out by the end. Taught in every step, the
+# policy lost its own way of centring the lumen it sees. Everything else as
+# configs/dvc_gen.yaml. A branch: without --from it would start from fresh
+# weights.
 ppo:
   num_envs: 4                   # envs stepped together (ours: 2 per core)
   threads: 2                    # threads of the one pool that steps the envs and runs the network and Adam (ours: one per core)
@@ -15,7 +18,8 @@ ppo:
   seed: 1                       # run seed (ours)
   teacher_coef: 1.0             # weight of the cross-entropy to the oracle's rotations, at teacher_from (ours; Schmitt et al. 2018 start near 1)
   teacher_from: 0.7272727       # share of the run where it starts: the branch, 4.0M of 5.5M steps (ours)
-  teacher_until: 0.8636364      # share of the run where it has fallen linearly to 0: 4.75M steps (ours)
+  teacher_until: 1.0            # share of the run where it has fallen linearly to 0: the end, 5.5M steps (ours)
+  teacher_blind_only: true      # taught only in steps whose frame shows the detector no lumen (ours)
 env:
   insertion_needs_lumen: false  # -, the tip advances at 10 mm/s whatever the detector sees (ours; paper: only while the lumen is detected, under which not even the oracle's steering passes the first bends of a real colon)
   random_start_fraction: 0.8    # -, starts anywhere up to 80% of the centreline (ours; paper: rectum)

@@ -40,6 +40,7 @@ TrainConfig FromConfig(const Config& root) {
   p.teacher_coef = c.GetDouble("teacher_coef", p.teacher_coef, 0, 100);
   p.teacher_from = c.GetDouble("teacher_from", p.teacher_from, 0, 1);
   p.teacher_until = c.GetDouble("teacher_until", p.teacher_until, 1e-6, 1);
+  p.teacher_blind_only = c.GetBool("teacher_blind_only", p.teacher_blind_only);
   p.lr_schedule = ReadSchedule(c, "lr_schedule", p.lr_schedule);
   p.entropy_schedule = ReadSchedule(c, "entropy_schedule", p.entropy_schedule);
   p.clip_schedule = ReadSchedule(c, "clip_schedule", p.clip_schedule);

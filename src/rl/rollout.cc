@@ -69,8 +69,9 @@ RolloutCollector::RolloutCollector(env::VecEnv* envs, nn::Net* net, uint64_t see
   ep_len_.assign(e_, 0);
 }
 
-void RolloutCollector::SetTeacher(const control::OracleConfig& config) {
+void RolloutCollector::SetTeacher(const control::OracleConfig& config, bool blind_only) {
   teachers_.assign(e_, control::OracleController(config));
+  teach_blind_only_ = blind_only;
 }
 
 void RolloutCollector::Restart() {
@@ -110,11 +111,14 @@ void RolloutCollector::Act(int t, RolloutBuffer* buf) {
     if (teachers_.empty()) continue;
     if (start_[e]) teachers_[e].Reset(0);
     // its rotations as branch indices; it inserts by its own rule, which the
-    // policy does not choose (the env's insertion rule does)
+    // policy does not choose (the env's insertion rule does). It acts in every
+    // state, taught or not, as it tracks where along the centreline it is
     const env::Action a = teachers_[e].ActOn(envs_->env(e));
+    const bool taught = !teach_blind_only_ || !envs_->env(e).info().lumen.detected;
     const double rotations[] = {a.pitch, a.yaw, a.roll};
     for (int b = 0; b < B; ++b)
-      buf->teacher_actions[s * B + b] = static_cast<int32_t>(std::lround(std::clamp(rotations[b], -1.0, 1.0))) + 1;
+      buf->teacher_actions[s * B + b] =
+          taught ? static_cast<int32_t>(std::lround(std::clamp(rotations[b], -1.0, 1.0))) + 1 : -1;
   }
   const auto t0 = std::chrono::steady_clock::now();
   runner_.Step(obs, /*deterministic=*/false, rng_);

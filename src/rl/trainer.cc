@@ -433,7 +433,7 @@ void Trainer::RunSegment(const Stage& stage, TrainProgress* progress) {
       {state_.steps + ppo.checkpoint_every_steps, state_.steps + (stage.steps - state_.stage_steps), total_});
   // the teacher only where the segment overlaps its window
   if (ppo.teacher_coef > 0 && ppo.teacher_from * total_ < segment_end && ppo.teacher_until * total_ > segment_start)
-    collector.SetTeacher(cfg_.teacher);
+    collector.SetTeacher(cfg_.teacher, ppo.teacher_blind_only);
   collector.set_rng_state(state_.collect_rng);
   collector.Restart();
   CurveWindow window;

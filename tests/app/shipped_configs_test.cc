@@ -212,10 +212,10 @@ TEST(ShippedConfigsTest, DvcGenCollapsedYaml) {
   rl::PpoConfig ppo = gen.ppo;
   ppo.init_policy.clear();
   ppo.teacher_from = 0.7272727;
-  ppo.teacher_until = 0.8636364;
+  ppo.teacher_until = 1.0;
+  ppo.teacher_blind_only = true;
   EXPECT_TRUE(t.ppo == ppo);
   EXPECT_NEAR(t.ppo.teacher_from * 5.5e6, 4.0e6, 1);
-  EXPECT_NEAR(t.ppo.teacher_until * 5.5e6, 4.75e6, 1);
   ExpectEnvEq(t.env, gen.env);
   EXPECT_TRUE(t.teacher == gen.teacher);
   ASSERT_EQ(t.stages.size(), 1u);

@@ -167,5 +167,34 @@ TEST(RolloutCollectorTest, TeacherActionsAreTheOraclesInTheStatesThePolicyReache
   EXPECT_GT(turning, 0) << "a random policy drifts off the centreline and the oracle steers back";
 }
 
+// blind-only teaching keeps the oracle's actions only where the detector sees
+// no lumen: none in C0's rectum, where it sees the way on, all of them where
+// a detector that needs the whole crop to be dark sees nothing
+TEST(RolloutCollectorTest, BlindOnlyTeachesWhereTheDetectorSeesNoLumen) {
+  auto model = C0();
+  const nn::NetConfig nc = SmallNet();
+  nn::Net net(nc);
+  net.InitParams(4);
+  ThreadPool pool(1);
+  const int T = 12;
+  auto collect = [&](const env::EnvConfig& ec, bool blind_only) {
+    env::VecEnv envs({model}, ec, 1, pool, 7);
+    RolloutCollector collector(&envs, &net, 3);
+    collector.SetTeacher(control::OracleConfig(), blind_only);
+    collector.Restart();
+    RolloutBuffer b;
+    b.Allocate(1, T, 4, 3, nc.lstm, envs.frame_bytes());
+    collector.Collect(&b);
+    return b.teacher_actions;
+  };
+  env::EnvConfig sees;
+  sees.image_size = 64;
+  for (int32_t a : collect(sees, true)) EXPECT_EQ(a, -1);
+  for (int32_t a : collect(sees, false)) EXPECT_GE(a, 0);
+  env::EnvConfig blind = sees;
+  blind.lumen.min_area = 1.0;
+  EXPECT_EQ(collect(blind, true), collect(blind, false));
+}
+
 }  // namespace
 }  // namespace colonsim::rl

@@ -41,6 +41,7 @@ struct PpoConfig {
   double teacher_coef = 0.0;     // weight of the cross-entropy to the oracle's actions; 0: off, the paper's PPO (ours)
   double teacher_from = 0.0;     // share of the run where the teacher term starts at teacher_coef, 0 before: a branch taught anew (ours)
   double teacher_until = 1.0;    // share of the run where that weight, falling linearly, reaches 0 (ours)
+  bool teacher_blind_only = false;  // teaches only in steps whose frame shows the detector no lumen, leaving the policy's own steering where it sees the way (ours)
   // ------------------------------ run control --------------------------------
   int64_t checkpoint_every_steps = 100000;  // env steps between checkpoints (ours)
   int64_t keep_checkpoint_every_steps = 0;  // also keep the first checkpoint past each multiple; 0: latest only (ours)

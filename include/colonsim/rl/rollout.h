@@ -73,8 +73,9 @@ class RolloutCollector {
   RolloutCollector(env::VecEnv* envs, nn::Net* net, uint64_t seed);
 
   // asks an oracle (one per env) for its action in every state the policy
-  // acts in, into teacher_actions: what kickstarting pulls the policy towards
-  void SetTeacher(const control::OracleConfig& config);
+  // acts in, into teacher_actions: what kickstarting pulls the policy towards;
+  // blind_only keeps only those in states whose detector sees no lumen
+  void SetTeacher(const control::OracleConfig& config, bool blind_only = false);
   // resets every env and the recurrent state (a run's start, or a resume)
   void Restart();
   // fills obs..bootstrap of `buffer` with time_horizon steps of every env
@@ -109,6 +110,7 @@ class RolloutCollector {
   std::vector<uint8_t> start_;      // [E] the current observation begins an episode
   std::vector<env::Action> actions_;
   std::vector<control::OracleController> teachers_;  // [E] or none
+  bool teach_blind_only_ = false;
   std::vector<int> all_envs_;       // 0..E-1
   // the truncated envs and their final observations, sized for all E
   std::vector<int> truncated_envs_;
