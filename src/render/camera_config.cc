@@ -35,6 +35,8 @@ CameraConfig FromConfig(const Config& cfg) {
   c.sensor_gain = cfg.GetDouble("sensor_gain", c.sensor_gain, 0.05, 20.0);
   c.blur_deg = cfg.GetDouble("blur_deg", c.blur_deg, 0.0, 10.0);
   c.noise_levels = cfg.GetDouble("noise_levels", c.noise_levels, 0.0, 100.0);
+  c.auto_light_level = cfg.GetDouble("auto_light_level", c.auto_light_level, 0.0, 1.0);
+  c.auto_light_min = cfg.GetDouble("auto_light_min", c.auto_light_min, 1e-4, 1.0);
   return c;
 }
 

@@ -99,7 +99,8 @@ struct Renderer::Impl {
   Image image;
 
   GLuint program = 0, vao = 0, dynamic_vbo = 0, rest_vbo = 0, ebo = 0;
-  GLint u_view = -1, u_proj = -1;
+  GLint u_view = -1, u_proj = -1, u_light = -1;
+  double light = 1.0;  // the automatic light control's share of the light for the next frame
 
   std::vector<Eigen::Vector3i> triangles;
   internal::ArcOrder order;
@@ -120,6 +121,7 @@ struct Renderer::Impl {
     glUseProgram(program);
     u_view = glGetUniformLocation(program, "u_view");
     u_proj = glGetUniformLocation(program, "u_proj");
+    u_light = glGetUniformLocation(program, "u_light");
     Eigen::Matrix4f proj = ProjectionMatrix(config, width, height);
     glUniformMatrix4fv(u_proj, 1, GL_FALSE, proj.data());  // Eigen is column-major, as GL
   }
@@ -238,6 +240,7 @@ Renderer::~Renderer() {
 void Renderer::SetConfig(const CameraConfig& config, uint64_t noise_seed) {
   Impl& m = *impl_;
   m.noise_rng.seed(noise_seed);
+  m.light = 1.0;
   if (config == m.config) return;
   m.config = config;
   m.MakeCurrent();
@@ -301,6 +304,7 @@ const Image& Renderer::Render(const geometry::Pose& camera) {
 
   Eigen::Matrix4f view = ViewMatrix(camera);
   glUniformMatrix4fv(m.u_view, 1, GL_FALSE, view.data());
+  glUniform1f(m.u_light, static_cast<float>(m.light));
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   for (const DrawRange& r : m.ranges)
     glDrawElements(GL_TRIANGLES, r.count * 3, GL_UNSIGNED_INT,
@@ -331,6 +335,7 @@ const Image& Renderer::Render(const geometry::Pose& camera) {
     }
   }
   internal::ApplySensor(m.config, &m.noise_rng, &m.sensor, &m.image);
+  if (m.config.auto_light_level > 0) m.light = internal::NextAutoLight(m.config, m.light, m.image);
   return m.image;
 }
 
@@ -338,5 +343,6 @@ int Renderer::width() const { return impl_->width; }
 int Renderer::height() const { return impl_->height; }
 const CameraConfig& Renderer::config() const { return impl_->config; }
 int Renderer::last_triangles_drawn() const { return impl_->last_drawn; }
+double Renderer::auto_light() const { return impl_->light; }
 
 }  // namespace colonsim::render

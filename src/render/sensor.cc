@@ -56,4 +56,24 @@ void ApplySensor(const CameraConfig& c, std::mt19937_64* rng, SensorScratch* s, 
   }
 }
 
+double NextAutoLight(const CameraConfig& c, double light, const Image& image) {
+  // a histogram of the disc's brightest channel, from about 128 x 128 samples
+  const int w = image.width, h = image.height, step = std::max(1, w / 128);
+  const double r = 0.5 * std::min(w, h), r2 = r * r;
+  int hist[256] = {0}, n = 0;
+  for (int y = step / 2; y < h; y += step)
+    for (int x = step / 2; x < w; x += step) {
+      const double dx = x + 0.5 - 0.5 * w, dy = y + 0.5 - 0.5 * h;
+      if (dx * dx + dy * dy > r2) continue;
+      const uint8_t* p = &image.rgb[(static_cast<size_t>(y) * w + x) * 3];
+      ++hist[std::max({p[0], p[1], p[2]})];
+      ++n;
+    }
+  if (n == 0) return light;
+  int top = 255;  // the level the brightest 5% reach
+  for (int seen = 0; top > 0 && (seen += hist[top]) < n / 20;) --top;
+  const double ratio = c.auto_light_level * 255.0 / std::max(top, 1);
+  return std::clamp(light * std::clamp(ratio * ratio, 0.5, 2.0), c.auto_light_min, 1.0);
+}
+
 }  // namespace colonsim::render::internal

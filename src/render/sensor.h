@@ -21,6 +21,14 @@ bool SensorIsOff(const CameraConfig& c);
 // applies config's sensor to `image` in place; noise from `rng`
 void ApplySensor(const CameraConfig& c, std::mt19937_64* rng, SensorScratch* scratch, Image* image);
 
+// the automatic light control: the share of the light for the frame after
+// `image`, which was lit with `light`. It scales the light by the square of
+// c.auto_light_level over the brightest 5% of the view's disc (its brightest
+// channel; the square, since the display curve and the soft knee compress
+// brightness), at most halving or doubling it per frame, within
+// [c.auto_light_min, 1]
+double NextAutoLight(const CameraConfig& c, double light, const Image& image);
+
 }  // namespace colonsim::render::internal
 
 #endif  // COLONSIM_RENDER_SENSOR_H_

@@ -113,6 +113,7 @@ in vec3 v_eye;
 in vec3 v_normal;
 in vec3 v_lattice;
 in float v_mottle;
+uniform float u_light;  // the automatic light control's share of the light (1: full)
 out vec4 frag_colour;
 
 // a thin line where `n` crosses zero; widened and faded where it would alias
@@ -138,10 +139,9 @@ void main() {
   vec2 q = gl_FragCoord.xy - kCentrePx;
   float tv = clamp(sqrt(dot(q, q)) * kVignette.x - kVignette.y, 0.0, 1.0);
   float vignette = 1.0 - kVignette.z * (tv * tv * (3.0 - 2.0 * tv));
-  float light = kLight * vignette / (d2 + 1.0);
+  float light = kLight * u_light * vignette / (d2 + 1.0);
   // diffuse: soft knee on the brightest channel instead of a hard clip, so
-  // walls close to the light saturate gradually and stay pink (no
-  // auto-exposure is modelled): scaled by mc / m with
+  // walls close to the light saturate gradually and stay pink: scaled by mc / m with
   // mc = min(m, knee) + (1 - knee) t / (1 + t), t = max(m - knee, 0) / (1 - knee)
   vec3 x = light * albedo * (ndl + kAmbient);
   float m = max(max(x.r, x.g), max(x.b, 1e-6));

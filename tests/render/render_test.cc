@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <thread>
+#include <vector>
 
 #include "colonsim/common/config.h"
 #include "colonsim/common/error.h"
@@ -379,6 +380,67 @@ TEST(Renderer, SensorGainBlurAndNoiseDoWhatTheySay) {
   EXPECT_EQ(r.Render(wall).rgb, noisy.rgb);
   r.SetConfig(c, 8);
   EXPECT_NE(r.Render(wall).rgb, noisy.rgb);
+}
+
+// the level the brightest 5% of the view's disc reach, brightest channel
+int TopLevel(const Image& im) {
+  std::vector<int> v;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      const double dx = x + 0.5 - 0.5 * im.width, dy = y + 0.5 - 0.5 * im.height;
+      if (dx * dx + dy * dy > 0.25 * im.width * im.width) continue;
+      const uint8_t* p = im.Pixel(x, y);
+      v.push_back(std::max({p[0], p[1], p[2]}));
+    }
+  std::sort(v.begin(), v.end());
+  return v[v.size() * 95 / 100];
+}
+
+// the share of the view's disc whose brightest channel is at least `level`
+double ShareAtLeast(const Image& im, int level) {
+  int n = 0, at = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      const double dx = x + 0.5 - 0.5 * im.width, dy = y + 0.5 - 0.5 * im.height;
+      if (dx * dx + dy * dy > 0.25 * im.width * im.width) continue;
+      const uint8_t* p = im.Pixel(x, y);
+      ++n, at += std::max({p[0], p[1], p[2]}) >= level;
+    }
+  return double(at) / n;
+}
+
+TEST(Renderer, AutoLightDimsAtTheWallAndLeavesTheLumenLit) {
+  Tube tube = MakeTube(400, 25, 0, 0.2);
+  CameraConfig c;
+  c.auto_light_level = 0.8;
+  Renderer r(tube.mesh, tube.vertex_arc_mm, 128, 128, c);
+  // 3 mm from the wall, facing it half down the tube: at full light, the
+  // first frame is white
+  const geometry::Pose pressed = LookAlong(Eigen::Vector3d(22, 0, 100), Eigen::Vector3d(1, 0, 1).normalized(),
+                                           Eigen::Vector3d(0, 1, 0));
+  const Image white = r.Render(pressed);
+  Image dimmed;
+  for (int k = 0; k < 15; ++k) dimmed = r.Render(pressed);
+  double dark = 0;
+  const Eigen::Vector2d spot = DarkestSpot(dimmed, &dark);
+  EXPECT_GT(ShareAtLeast(white, 250), 0.9);
+  EXPECT_LT(r.auto_light(), 0.05);
+  // dimmed, the view holds its level (to a frame's lag) and shows the way on:
+  // the darkest spot, the tube ahead, at the side it turns to
+  EXPECT_LE(TopLevel(dimmed), 0.8 * 255 + 15);
+  EXPECT_LT(ShareAtLeast(dimmed, 250), 0.02);
+  EXPECT_GT((spot - Eigen::Vector2d(63.5, 63.5)).norm(), 40.0) << spot.transpose();
+  EXPECT_LT(dark, 60);
+  // a new episode starts at full light
+  r.SetConfig(c, 0);
+  EXPECT_EQ(r.auto_light(), 1.0);
+  EXPECT_EQ(r.Render(pressed).rgb, white.rgb);
+  // down the lumen it stays at full light: the same frames as without it
+  Renderer off(tube.mesh, tube.vertex_arc_mm, 128, 128, CameraConfig());
+  const Image axis = off.Render(AxisPose(tube, 60));
+  r.SetConfig(c, 0);
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(r.Render(AxisPose(tube, 60)).rgb, axis.rgb) << "frame " << k;
+  EXPECT_EQ(r.auto_light(), 1.0);
 }
 
 TEST(Renderer, Size1024Works) {

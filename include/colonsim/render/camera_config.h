@@ -14,7 +14,7 @@ struct CameraConfig {
   double far_mm = 300.0;   // far clip plane; farther wall is not drawn at all
   // ------------------------------ light at the tip ---------------------------
   double light_ref_mm = 25.0;      // distance at which a wall facing the tip is lit at full strength
-  double light_gain = 1.0;         // exposure multiplier on the whole light
+  double light_gain = 1.0;         // exposure multiplier on the whole light (auto light dims it further)
   double ambient = 0.01;           // light reaching every surface, relative to the tip light
   double specular = 0.50;          // strength of the wet-mucosa highlight
   double shininess = 60.0;         // Blinn-Phong exponent of the highlight
@@ -35,6 +35,12 @@ struct CameraConfig {
   double sensor_gain = 1.0;        // output levels x this, clipped (exposure of the sensor)
   double blur_deg = 0.0;           // Gaussian blur sigma, degrees of view (defocus, motion)
   double noise_levels = 0.0;       // std of Gaussian pixel noise, 8-bit levels
+  // ------------------------- automatic light control -------------------------
+  // as an endoscope's video processor dims its light source when the wall
+  // comes close: from each frame it sets the next frame's light so that the
+  // brightest 5% of the view lie at or below this level; 0 = off
+  double auto_light_level = 0.0;   // fraction of full scale (0-1)
+  double auto_light_min = 0.001;   // the dimmest light it sets, fraction of the configured light
   bool operator==(const CameraConfig&) const = default;
 };
 

@@ -54,6 +54,9 @@ class Renderer {
   const CameraConfig& config() const;
   // triangles drawn by the last Render (for benchmarks)
   int last_triangles_drawn() const;
+  // the automatic light control's share of the light for the next frame
+  // (1 when off, and after SetConfig)
+  double auto_light() const;
 
  private:
   struct Impl;
