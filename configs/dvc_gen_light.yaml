@@ -1,11 +1,11 @@
-# DVC_gen's branch onto the collapsed stretches with the camera's automatic
-# light control: `colonsim train --config configs/dvc_gen_light.yaml --from
-# assets/policies/dvc_gen.ckpt --out runs/NAME` goes on from DVC_gen at 4.0M
-# steps to 5.5M as configs/dvc_gen_collapsed.yaml does (the oracle taught
-# where the detector sees no lumen), with the light dimmed at the wall as an
-# endoscope's is. At full light a wall pressed on the lens shows white, and
-# a collapsed stretch blinds the camera; dimmed, the view shows the way on
-# (the detector found the lumen in 94-97% of the oracle's steps on ct00090
+# DVC_gen with the camera's automatic light control: `colonsim train
+# --config configs/dvc_gen_light.yaml --from assets/policies/dvc_gen.ckpt
+# --out runs/NAME` goes on from DVC_gen at 4.0M steps to 5.5M on the
+# family with collapsed stretches, PPO alone as in configs/dvc_gen.yaml
+# from 4.0M on, with the light dimmed at the wall as an endoscope's is. At
+# full light a wall pressed on the lens shows white, and a collapsed
+# stretch blinds the camera; dimmed, the view shows the way on (the
+# detector found the lumen in 94-97% of the oracle's steps on ct00090
 # instead of 90-91%, the longest blind stretch 1.1-2.6 s instead of 4.2-4.3
 # s). Evaluate it with the same camera section.
 ppo:
@@ -13,10 +13,9 @@ ppo:
   threads: 2                    # threads of the one pool that steps the envs and runs the network and Adam (ours: one per core)
   checkpoint_every_steps: 100000  # env steps between checkpoints (ours)
   seed: 1                       # run seed (ours)
-  teacher_coef: 1.0             # weight of the cross-entropy to the oracle's rotations, at teacher_from (ours; Schmitt et al. 2018 start near 1)
-  teacher_from: 0.7272727       # share of the run where it starts: the branch, 4.0M of 5.5M steps (ours)
-  teacher_until: 1.0            # share of the run where it has fallen linearly to 0: the end, 5.5M steps (ours)
-  teacher_blind_only: true      # taught only in steps whose frame shows the detector no lumen (ours)
+  init_policy: assets/policies/dvc_c0_c1_progress.ckpt  # the weights the run starts from, Adam fresh (ours)
+  teacher_coef: 1.0             # weight of the cross-entropy to the oracle's rotations, at the start (ours; Schmitt et al. 2018 start near 1)
+  teacher_until: 0.5            # share of the run over which that weight falls linearly to 0 (ours)
 env:
   insertion_needs_lumen: false  # -, the tip advances at 10 mm/s whatever the detector sees (ours; paper: only while the lumen is detected, under which not even the oracle's steering passes the first bends of a real colon)
   random_start_fraction: 0.8    # -, starts anywhere up to 80% of the centreline (ours; paper: rectum)

@@ -222,17 +222,17 @@ TEST(ShippedConfigsTest, DvcGenCollapsedYaml) {
   EXPECT_TRUE(t.stages[0] == gen.stages[0]);
 }
 
-// the branch with automatic light control is the collapsed-stretch branch
-// with the light dimmed at the wall, nothing else
+// DVC_gen with automatic light control is DVC_gen with the light dimmed at
+// the wall, nothing else
 TEST(ShippedConfigsTest, DvcGenLightYaml) {
-  const rl::TrainConfig collapsed = LoadRun("dvc_gen_collapsed.yaml"), t = LoadRun("dvc_gen_light.yaml");
-  EXPECT_TRUE(t.ppo == collapsed.ppo);
-  env::EnvConfig want = collapsed.env;
+  const rl::TrainConfig gen = LoadRun("dvc_gen.yaml"), t = LoadRun("dvc_gen_light.yaml");
+  EXPECT_TRUE(t.ppo == gen.ppo);
+  env::EnvConfig want = gen.env;
   want.camera.auto_light_level = 0.8;
   ExpectEnvEq(t.env, want);
-  EXPECT_TRUE(t.teacher == collapsed.teacher);
+  EXPECT_TRUE(t.teacher == gen.teacher);
   ASSERT_EQ(t.stages.size(), 1u);
-  EXPECT_TRUE(t.stages[0] == collapsed.stages[0]);
+  EXPECT_TRUE(t.stages[0] == gen.stages[0]);
 }
 
 // seeds and step counts are integers: a fraction or an exponent is refused,
