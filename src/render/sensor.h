@@ -22,10 +22,10 @@ bool SensorIsOff(const CameraConfig& c);
 void ApplySensor(const CameraConfig& c, std::mt19937_64* rng, SensorScratch* scratch, Image* image);
 
 // the automatic light control: the share of the light for the frame after
-// `image`, which was lit with `light`. It scales the light by the square of
-// c.auto_light_level over the brightest 5% of the view's disc (its brightest
-// channel; the square, since the display curve and the soft knee compress
-// brightness), at most halving or doubling it per frame, within
+// `image`, which was lit with `light`. With L the level the brightest 5% of
+// the view's disc reach (brightest channel), it scales the light by
+// (c.auto_light_level / L)^2, squared since the display curve and the soft
+// knee compress brightness, at most halving or doubling it per frame, within
 // [c.auto_light_min, 1]
 double NextAutoLight(const CameraConfig& c, double light, const Image& image);
 
