@@ -106,6 +106,7 @@ metrics::StepRecord Record(const env::ColonEnv& env, const env::Action& a, doubl
   s.escapes = info.wall.escapes;
   s.progress = info.progress;
   s.insertion_mm_s = info.insertion_mm_s;
+  s.light = info.light;
   return s;
 }
 

@@ -97,6 +97,7 @@ void ColonEnv::Observe() {
   info_.wall = world_.wall();
   UpdateProgress();
   renderer_.UpdateVertices(world_.surface_vertices_mm());
+  info_.light = renderer_.auto_light();
   observation_ = &renderer_.Render(info_.tip);
   info_.lumen = detector_.Detect(*observation_);
 }

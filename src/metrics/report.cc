@@ -22,7 +22,7 @@ const std::vector<std::string>& TrajectoryColumns() {
       "time_s", "x_mm",   "y_mm",        "z_mm",         "qw",       "qx",
       "qy",     "qz",     "ld",          "detected",     "a_pitch",  "a_yaw",
       "a_roll", "reward", "max_wall_mm", "perforations", "progress", "insertion_mm_s",
-      "supervision", "escapes", "outside", "cx_mm", "cy_mm", "cz_mm"};
+      "supervision", "escapes", "outside", "cx_mm", "cy_mm", "cz_mm", "light"};
   return kColumns;
 }
 
@@ -122,6 +122,7 @@ std::string TrajectoryCsvText(const std::vector<StepRecord>& steps) {
     out.append(",").append(std::to_string(r.escapes));
     out.append(",").append(std::to_string(r.outside));
     for (int i = 0; i < 3; ++i) out.append(",").append(FormatDouble(r.center_mm[i]));
+    out.append(",").append(FormatDouble(r.light));
     out += '\n';
   }
   return out;
@@ -164,6 +165,7 @@ std::vector<StepRecord> ReadTrajectoryCsv(const std::string& path) {
     r.outside = integer(20, -1);
     // a file without the centre gives the camera point in its place
     r.center_mm = has_center ? Eigen::Vector3d(num(21), num(22), num(23)) : r.tip_mm;
+    r.light = col[24] < 0 ? 1.0 : num(24);  // a file from a camera without light control: full light
   }
   return steps;
 }

@@ -1,6 +1,8 @@
 #include "colonsim/env/colon_env.h"
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -130,6 +132,28 @@ TEST(ColonEnvTest, InsertsOnlyWhileTheLumenIsSeen) {
   ASSERT_FALSE(env.info().lumen.detected);
   env.Step(Action{1, 0, 0});
   EXPECT_DOUBLE_EQ(env.info().insertion_mm_s, 0.0);
+}
+
+// the automatic light control dims the tip light as the tip turns into the
+// wall and pushes on it; each episode starts at full light; off, it stays full
+TEST(ColonEnvTest, AutomaticLightDimsAtTheWall) {
+  EnvConfig c;
+  c.insertion_needs_lumen = false;
+  c.camera.auto_light_level = 0.8;
+  ColonEnv env(C0(), c), plain(C0(), EnvConfig{});
+  env.Reset(3);
+  plain.Reset(3);
+  EXPECT_EQ(env.info().light, 1.0);
+  double dimmest = 1.0;
+  for (int k = 0; k < 150; ++k) {
+    env.Step(Action{1, 0, 0});
+    plain.Step(Action{1, 0, 0});
+    dimmest = std::min(dimmest, env.info().light);
+    ASSERT_EQ(plain.info().light, 1.0) << "step " << k;
+  }
+  EXPECT_LT(dimmest, 0.3);
+  env.Reset(4);
+  EXPECT_EQ(env.info().light, 1.0);
 }
 
 TEST(ColonEnvTest, SameSeedSameEpisodeBitwise) {

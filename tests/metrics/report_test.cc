@@ -65,6 +65,7 @@ std::vector<StepRecord> SampleSteps() {
     r.progress = k / 40.0;
     r.insertion_mm_s = r.detected ? 10 : 0;
     r.supervision = k % 3;
+    r.light = 1.0 / (1 + k);
     steps.push_back(r);
   }
   return steps;
@@ -93,7 +94,7 @@ TEST_F(ReportTest, TrajectoryCsvRoundTrip) {
   EXPECT_EQ(text.substr(0, text.find('\n')),
             "time_s,x_mm,y_mm,z_mm,qw,qx,qy,qz,ld,detected,a_pitch,a_yaw,a_roll,reward,"
             "max_wall_mm,perforations,progress,insertion_mm_s,supervision,escapes,outside,"
-            "cx_mm,cy_mm,cz_mm");
+            "cx_mm,cy_mm,cz_mm,light");
   const std::vector<StepRecord> back = ReadTrajectoryCsv(path);
   ASSERT_EQ(back.size(), steps.size());
   for (size_t k = 0; k < steps.size(); ++k) {
@@ -111,18 +112,19 @@ TEST_F(ReportTest, TrajectoryCsvRoundTrip) {
     EXPECT_NEAR(b.progress, a.progress, 1e-12);
     EXPECT_EQ(b.insertion_mm_s, a.insertion_mm_s);
     EXPECT_EQ(b.supervision, a.supervision);
+    EXPECT_NEAR(b.light, a.light, 1e-9 * a.light);  // 10 significant digits
   }
   // reading back and writing again gives the same text
   EXPECT_EQ(TrajectoryCsvText(back), text);
 }
 
 TEST_F(ReportTest, TrajectoryWithoutCentreReadsTheCameraAsCentre) {
-  // a file written before the centre columns existed: everything up to outside
+  // a file written before the centre and light columns existed: everything up to outside
   const std::string text = TrajectoryCsvText(SampleSteps());
   std::string old_text, half_text;
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) {
-    for (int c = 0; c < 3; ++c) line.erase(line.rfind(','));
+    for (int c = 0; c < 4; ++c) line.erase(line.rfind(','));
     old_text += line + '\n';
     half_text += line + (half_text.empty() ? ",cx_mm\n" : ",1\n");
   }
@@ -130,7 +132,10 @@ TEST_F(ReportTest, TrajectoryWithoutCentreReadsTheCameraAsCentre) {
   WriteFileAtomic(Path("old.csv"), old_text);
   const std::vector<StepRecord> back = ReadTrajectoryCsv(Path("old.csv"));
   ASSERT_EQ(back.size(), SampleSteps().size());
-  for (const StepRecord& r : back) EXPECT_EQ(r.center_mm, r.tip_mm);
+  for (const StepRecord& r : back) {
+    EXPECT_EQ(r.center_mm, r.tip_mm);
+    EXPECT_EQ(r.light, 1.0);  // no light control: full light
+  }
   // the centre is all three columns or none
   WriteFileAtomic(Path("half.csv"), half_text);
   try {
@@ -168,7 +173,7 @@ TEST_F(ReportTest, TrajectoryReaderNamesTheProblem) {
     ReadTrajectoryCsv(Path("long.csv"));
     FAIL() << "no throw";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("has 25 fields, the header 24"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("has 26 fields, the header 25"), std::string::npos) << e.what();
   }
 }
 

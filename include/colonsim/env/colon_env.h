@@ -46,6 +46,7 @@ struct EnvInfo {
   geometry::Pose tip;
   vision::Lumen lumen;             // detection on the current observation
   double insertion_mm_s = 0;       // insertion commanded in the last step
+  double light = 1;                // share of the tip light the observation was lit with (camera.auto_light_level; 1: full)
   double arc_mm = 0;               // tip's centreline projection
   double progress = 0;             // arc / centreline length
   double max_progress = 0;

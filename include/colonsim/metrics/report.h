@@ -9,11 +9,12 @@
 //                     one row per episode; NaN is written "nan".
 //   trajectory_<k>.csv  header "time_s,x_mm,y_mm,z_mm,qw,qx,qy,qz,ld,detected,a_pitch,a_yaw,
 //                     a_roll,reward,max_wall_mm,perforations,progress,insertion_mm_s,
-//                     supervision,escapes,outside,cx_mm,cy_mm,cz_mm", one row per step;
-//                     x_mm..z_mm is the camera (StepRecord::tip_mm), cx_mm..cz_mm the
-//                     capsule's centre (center_mm). The reader finds columns by name;
-//                     those after progress are optional (a file without cx_mm gives
-//                     the camera point as the centre).
+//                     supervision,escapes,outside,cx_mm,cy_mm,cz_mm,light", one row per
+//                     step; x_mm..z_mm is the camera (StepRecord::tip_mm), cx_mm..cz_mm
+//                     the capsule's centre (center_mm), light the share of the tip light.
+//                     The reader finds columns by name; those after progress are
+//                     optional (a file without cx_mm gives the camera point as the
+//                     centre, one without light full light).
 //   summary.json      {"metrics": {key: {"mean", "std", "n"}}, "counts": {...},
 //                     "timing": {...}, "config": ..., "version", "episodes", "controller",
 //                     "colon"}; "metrics" and "counts" depend only on seed and config.

@@ -31,6 +31,7 @@ struct StepRecord {
   double insertion_mm_s = 0;            // commanded insertion speed this step
   int supervision = 0;                  // who drove: 0 the controller, 1 the user after an override,
                                         // 2 the user after the controller asked (control::Supervisor)
+  double light = 1;                     // share of the tip light the frame was lit with (automatic light control; 1: full)
 };
 
 enum class EpisodeEnd { kCaecum, kBackAtStart, kHorizon, kFailure, kInterrupted };
