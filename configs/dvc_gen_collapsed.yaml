@@ -7,8 +7,8 @@
 # "Collapsed stretches"); the oracle passes them by the centreline it alone
 # sees. So from the branch, at 4.0M of 5.5M, the loss pulls the policy
 # towards the oracle's rotations again, in the steps where the detector sees
-# no lumen only, a pull that fades out by the end. Taught in every step, the
-# policy lost its own way of centring the lumen it sees. Everything else as
+# no lumen only, a pull that fades out by the end: taught in every step, the
+# policy unlearns its own centring of the lumen it sees. Everything else as
 # configs/dvc_gen.yaml. A branch: without --from it would start from fresh
 # weights.
 ppo:
