@@ -9,6 +9,10 @@
 
 #include "colonsim/geometry/colon.h"
 
+namespace colonsim::geometry {
+struct RealisticParams;
+}  // namespace colonsim::geometry
+
 namespace colonsim::geometry::internal {
 
 // a corner of the path polyline, rounded by a circular fillet of that radius
@@ -103,6 +107,19 @@ void FollowArcs(const Centerline& from, const Centerline& to, std::vector<double
 // the last ring
 Eigen::Vector3d SweepLumen(const Centerline& cl, const LumenProfile& pr, double ring_step_mm, int ring_vertices,
                           Mesh* mesh);
+
+// -------- the realistic family's collapsed stretches (generator_stretch.cc) ---
+
+// narrows the colon's wall in up to params.collapsed_stretches_hi stretches
+// (drawn from the seed; the first in the sigmoid, by the landmarks) and folds
+// their lumen to and fro as a collapsed sigmoid lies: the wall shrinks
+// about the centreline until its mean distance meets the stretch's cap,
+// keeping its folds and flattened front to back; the narrowed lumen is
+// offset sideways, its axis turning up to collapsed_fold_deg_hi either side
+// within a radius of 10 mm, as far as the wide wall around it leaves room.
+// The centreline follows the folded lumen and the landmarks keep their
+// places on it.
+void CollapseStretches(const RealisticParams& params, ColonModel& model);
 
 }  // namespace colonsim::geometry::internal
 

@@ -272,59 +272,52 @@ struct Candidate {
   int acute_bends = -1;
 };
 
-// one collapsed stretch: its full narrowing over arc from_mm..to_mm, the wall
-// capped at radius_mm (x 1 -+ flattening front-back / sideways)
-struct Stretch {
-  double from_mm, to_mm, radius_mm, flattening;
-};
-
-// the collapsed stretches of a colon, from their own stream of the seed so
-// the path and the lumen a seed draws do not depend on them: the first in
-// the sigmoid, the others anywhere from the sigmoid to the ascending colon
-// (`marks` in the order Landmarks gives them: 1 sigmoid, 2 descending, 7 caecum)
-std::vector<Stretch> DrawStretches(const RealisticParams& p, const std::vector<Landmark>& marks) {
-  Rng rng(p.seed * 0x9E3779B97F4A7C15ull + 23);
-  const int n = static_cast<int>(std::floor(Uniform(rng, 0, p.collapsed_stretches_hi + 1 - 1e-9)));
-  std::vector<Stretch> out;
-  for (int k = 0; k < n; ++k) {
-    const double len = Uniform(rng, p.collapsed_length_lo_mm, p.collapsed_length_hi_mm);
-    const double lo = marks[1].arc_mm + 15, hi = (k == 0 ? marks[2].arc_mm : marks[7].arc_mm - 100) - len - 15;
-    const double from = Uniform(rng, lo, std::max(lo, hi));
-    out.push_back({from, from + len, Uniform(rng, p.collapsed_radius_lo_mm, p.collapsed_radius_hi_mm),
-                   Uniform(rng, 0, p.collapsed_flattening_hi)});
-  }
-  return out;
-}
-
-// moves the wall of each stretch towards the centreline: a vertex farther
-// out than the stretch's cap comes in to it (blended in over 15 mm either
-// end); nearer ones (folds, the inside of bends) stay
-void CollapseStretches(const std::vector<Stretch>& stretches, ColonModel& model) {
-  if (stretches.empty()) return;
+// the rectosigmoid's sack: the outer wall of the curl's first bend (arc
+// sigmoid + 20 mm) bulges out by a depth drawn from its own stream of the
+// seed, most on the side facing away from the bend's centre (as the square
+// of the cosine), faded in over the 40 mm before the bend and out over the
+// 30 mm after it, never nearer another pass's wall than clearance_mm. A swept lumen stays within kBendRadiusShare of the bend's
+// radius; the sack is as wide as the bend is tight, as ct00060's first sharp
+// bend (124-132 deg within 40 mm) lies in a chamber of median wall distance
+// 34-36 mm, about twice its radius of curvature
+void BulgeSack(const RealisticParams& p, ColonModel& model) {
+  // vertices this far apart along the colon lie on other passes of it
+  constexpr double kOtherPassMm = 120;
+  Rng rng(p.seed * 0x9E3779B97F4A7C15ull + 31);
+  const double depth_mm = Uniform(rng, p.sack_depth_lo_mm, p.sack_depth_hi_mm);
   const Centerline& cl = model.centerline;
-  for (size_t v = 0; v < model.mesh.vertices_mm.size(); ++v) {
+  const double bend_mm = model.landmarks[1].arc_mm + 20;
+  const Vector3d inward = cl.TangentAt(bend_mm + 5) - cl.TangentAt(bend_mm - 5);
+  if (inward.norm() < 1e-6) return;
+  const Vector3d outer = -inward.normalized();
+  const std::vector<Eigen::Vector3f> rest = model.mesh.vertices_mm;
+  for (size_t v = 0; v < rest.size(); ++v) {
     const double s = model.vertex_arc_mm[v];
+    const double w = internal::Smoothstep(bend_mm - 50, bend_mm - 10, s) *
+                     (1 - internal::Smoothstep(bend_mm + 10, bend_mm + 40, s));
+    if (w <= 0) continue;
     const Vector3d c = cl.PointAt(s), t = cl.TangentAt(s);
-    const Vector3d out = model.mesh.vertices_mm[v].cast<double>() - c;
+    const Vector3d out = rest[v].cast<double>() - c;
     const double r = out.norm();
-    if (r < 1e-6) continue;
-    // front to back is z (anterior); a stretch running along z flattens along x
-    Vector3d front = Vector3d::UnitZ() - t.z() * t;
-    if (front.norm() < 0.3) front = Vector3d::UnitX() - t.x() * t;
-    const double cos_front = out.dot(front.normalized()) / r;
-    double scale = 1.0;
-    for (const Stretch& k : stretches) {
-      const double w = internal::Smoothstep(k.from_mm - 15, k.from_mm, s) * (1 - internal::Smoothstep(k.to_mm, k.to_mm + 15, s));
-      const double cap = k.radius_mm * (1 - k.flattening * (2 * cos_front * cos_front - 1));
-      if (w > 0 && r > cap) scale = std::min(scale, (r - w * (r - cap)) / r);
-    }
-    model.mesh.vertices_mm[v] = (c + scale * out).cast<float>();
+    Vector3d away = outer - outer.dot(t) * t;
+    if (r < 1e-6 || away.norm() < 1e-6) continue;
+    away.normalize();
+    const double along = std::max(0.0, out.dot(away) / r);
+    double bulge_mm = depth_mm * w * along * along;
+    if (bulge_mm <= 0) continue;
+    // never nearer another pass's wall than the clearance
+    double gap_mm = std::numeric_limits<double>::infinity();
+    for (size_t u = 0; u < rest.size(); ++u)
+      if (std::abs(model.vertex_arc_mm[u] - s) > kOtherPassMm) gap_mm = std::min(gap_mm, double((rest[u] - rest[v]).norm()));
+    bulge_mm = std::min(bulge_mm, std::max(0.0, gap_mm - p.clearance_mm));
+    model.mesh.vertices_mm[v] = (c + out + bulge_mm * (out / r)).cast<float>();
   }
   FinalizeColon(model);
 }
 
 // the colon of a candidate: the lumen swept along its centreline, its ends
-// closed, insufflated, its collapsed stretches narrowed
+// closed, insufflated, its rectosigmoid sack bulged out, its collapsed
+// stretches narrowed and folded
 ColonModel Build(const Candidate& s, const RealisticParams& params, const std::string& name) {
   const Centerline& cl = s.path.centerline;
   ColonModel model;
@@ -336,7 +329,8 @@ ColonModel Build(const Candidate& s, const RealisticParams& params, const std::s
   internal::CloseEnds(cl, rings, params.ring_vertices, s.profile.radius_mm.back(), last_normal, &model.mesh);
   FinalizeColon(model);
   Insufflate(model, params.insufflation);
-  CollapseStretches(DrawStretches(params, s.marks), model);
+  BulgeSack(params, model);
+  internal::CollapseStretches(params, model);
   return model;
 }
 
@@ -352,9 +346,11 @@ ColonModel GenerateRealisticColon(const RealisticParams& params, const std::stri
   if (!(params.collapsed_stretches_hi >= 0 && params.collapsed_length_lo_mm >= 10 &&
         params.collapsed_length_hi_mm >= params.collapsed_length_lo_mm && params.collapsed_length_hi_mm <= 300 &&
         params.collapsed_radius_lo_mm >= 3 && params.collapsed_radius_hi_mm >= params.collapsed_radius_lo_mm &&
-        params.collapsed_flattening_hi >= 0 && params.collapsed_flattening_hi < 0.5))
+        params.collapsed_flattening_hi >= 0 && params.collapsed_flattening_hi < 0.5 &&
+        params.collapsed_fold_deg_hi >= 0 && params.collapsed_fold_deg_hi <= 75 && params.sack_depth_lo_mm >= 0 &&
+        params.sack_depth_hi_mm >= params.sack_depth_lo_mm && params.sack_depth_hi_mm <= 30))
     throw Error("realistic colon generator: collapsed stretches need a count >= 0, length 10-300 mm, radius >= 3 mm "
-                "(lo <= hi each) and flattening in [0, 0.5)");
+                "(lo <= hi each), flattening in [0, 0.5) and a fold of 0-75 deg; the sack 0-30 mm deep, lo <= hi");
   Rng rng(params.seed * 0xD1B54A32D192ED03ull + 7);
   // the design (length, flexure rate, radii, folds) is drawn once; a shape
   // that fails is drawn again with the same design, so the accepted colons

@@ -63,6 +63,7 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
     p.seed = seed;
     p.insufflation.enabled = false;
     p.collapsed_stretches_hi = 0;  // they narrow the lumen on purpose (CollapsedStretchesPressOnTheCapsule)
+    p.sack_depth_lo_mm = p.sack_depth_hi_mm = 0;  // it widens one bend on purpose (TheSackBulgesTheFirstBendClearOfOtherPasses)
     ColonModel m = GenerateRealisticColon(p, "swept");
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
     ASSERT_EQ(m.landmarks.size(), 8u);
@@ -132,14 +133,27 @@ TEST(GeneratorRealisticTest, LoopsPressedTogetherStayClosedAndClear) {
   EXPECT_GE(narrowed, 1);
 }
 
+// the largest turn of the centreline within `over_mm` of arc (deg)
+double MaxTurnDeg(const Centerline& c, double over_mm) {
+  double most = 0;
+  for (double s = 0; s + over_mm <= c.length_mm(); s += 1.0)
+    most = std::max(most, std::acos(std::clamp(c.TangentAt(s).dot(c.TangentAt(s + over_mm)), -1.0, 1.0)));
+  return most * 180 / M_PI;
+}
+
 // collapsed stretches, as in the real colons' sigmoids (nearest vertex 6.1-7.4
-// mm from the centreline): the same colon without them differs only there,
-// its wall moved inwards, never out, and no further than the stretch's cap;
-// the first stretch lies in the sigmoid; in most colons the free lumen
-// narrows into the real colons' range (narrowest 6.9-8.7 mm; 9-13 mm
-// without stretches), in some below the capsule's 7 mm radius
+// mm from the centreline): the same colon without them differs only there;
+// its wall shrinks as a whole, so its folds stay: where it has shrunk most,
+// the nearest tenth lies at 0.55-0.85 of the median distance (the real
+// sigmoids' 0.6-0.8; a wall pressed onto a smooth tube, 0.9 and more); in
+// most colons the free lumen narrows into the real colons' range (narrowest
+// 6.9-8.7 mm; 9-13 mm without stretches), in some below the capsule's 7 mm
+// radius; the narrowed lumen folds to and fro, so its centreline turns
+// within 20 mm past the 80 deg the unfolded family's never pass (the real
+// sigmoids' 106-126 deg), and the centreline's length grows by what the
+// folding adds, the landmarks past it moved on by as much
 TEST(GeneratorRealisticTest, CollapsedStretchesPressOnTheCapsule) {
-  int pressing = 0, narrower = 0;
+  int pressing = 0, narrower = 0, folded = 0;
   for (uint64_t seed = 0; seed < 6; ++seed) {
     RealisticParams p;
     p.seed = seed;
@@ -148,31 +162,78 @@ TEST(GeneratorRealisticTest, CollapsedStretchesPressOnTheCapsule) {
     const ColonModel open = GenerateRealisticColon(p, "open");
     ASSERT_EQ(m.mesh.vertices_mm.size(), open.mesh.vertices_mm.size());
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
-    const double sigmoid_mm = m.landmarks[1].arc_mm, descending_mm = m.landmarks[2].arc_mm;
-    const double caecum_mm = m.landmarks[7].arc_mm;
+    const double sigmoid_mm = open.landmarks[1].arc_mm, descending_mm = open.landmarks[2].arc_mm;
+    const double caecum_mm = open.landmarks[7].arc_mm;
     int moved = 0, moved_in_sigmoid = 0;
+    std::vector<double> shrunk_mm;  // distances of the vertices that shrank to under 70%
     for (size_t v = 0; v < m.mesh.vertices_mm.size(); ++v) {
-      const Eigen::Vector3d at = m.mesh.vertices_mm[v].cast<double>(), was = open.mesh.vertices_mm[v].cast<double>();
-      if ((at - was).norm() < 1e-4) continue;
+      if ((m.mesh.vertices_mm[v] - open.mesh.vertices_mm[v]).norm() < 1e-4) continue;
       ++moved;
       const double s = open.vertex_arc_mm[v];
       EXPECT_GE(s, sigmoid_mm) << seed;
       EXPECT_LE(s, caecum_mm - 100 + 15) << seed;
       moved_in_sigmoid += s < descending_mm + 15;
-      const Eigen::Vector3d c = m.centerline.PointAt(s);
-      const double r = (at - c).norm(), r_open = (was - c).norm();
-      EXPECT_LT(r, r_open) << seed << " vertex " << v;
-      EXPECT_GE(r, p.collapsed_radius_lo_mm * (1 - p.collapsed_flattening_hi) - 1e-3) << seed << " vertex " << v;
+      if (m.vertex_radius_mm[v] < 0.7 * open.vertex_radius_mm[v]) shrunk_mm.push_back(m.vertex_radius_mm[v]);
     }
     if (moved > 0) {
       EXPECT_GT(moved_in_sigmoid, 0) << seed;
     }
+    if (shrunk_mm.size() > 100) {
+      std::sort(shrunk_mm.begin(), shrunk_mm.end());
+      const double spread = shrunk_mm[shrunk_mm.size() / 10] / shrunk_mm[shrunk_mm.size() / 2];
+      EXPECT_GT(spread, 0.55) << seed;
+      EXPECT_LT(spread, 0.85) << seed;
+    }
+    const double added_mm = m.centerline.length_mm() - open.centerline.length_mm();
+    EXPECT_GE(added_mm, -0.5) << seed;
+    EXPECT_NEAR(m.landmarks[1].arc_mm, open.landmarks[1].arc_mm, 0.5) << seed;
+    EXPECT_NEAR(m.landmarks[7].arc_mm - open.landmarks[7].arc_mm, added_mm, 1.0) << seed;
+    EXPECT_LT(MaxTurnDeg(open.centerline, 20), 85) << seed;
+    folded += MaxTurnDeg(m.centerline, 20) > 100;
     const float narrowest = *std::min_element(m.radius_profile_mm.begin(), m.radius_profile_mm.end());
     pressing += narrowest < 8.7f;
     narrower += narrowest < 7.0f;
   }
   EXPECT_GE(pressing, 3);
   EXPECT_GE(narrower, 1);
+  EXPECT_GE(folded, 2);
+}
+
+// the rectosigmoid sack: only the first bend of the curl moves, outwards,
+// by at most the drawn depth, most in some colons; no moved vertex comes
+// nearer another pass's wall than the clearance (or than it was)
+TEST(GeneratorRealisticTest, TheSackBulgesTheFirstBendClearOfOtherPasses) {
+  double deepest = 0;
+  for (uint64_t seed = 0; seed < 6; ++seed) {
+    RealisticParams p;
+    p.seed = seed;
+    p.collapsed_stretches_hi = 0;
+    const ColonModel m = GenerateRealisticColon(p, "sack");
+    RealisticParams flat = p;
+    flat.sack_depth_lo_mm = flat.sack_depth_hi_mm = 0;
+    const ColonModel open = GenerateRealisticColon(flat, "open");
+    ASSERT_EQ(m.mesh.vertices_mm.size(), open.mesh.vertices_mm.size());
+    EXPECT_TRUE(IsClosed(m.mesh)) << seed;
+    const double bend_mm = open.landmarks[1].arc_mm + 20;
+    for (size_t v = 0; v < m.mesh.vertices_mm.size(); ++v) {
+      const Eigen::Vector3d at = m.mesh.vertices_mm[v].cast<double>(), was = open.mesh.vertices_mm[v].cast<double>();
+      const double moved_mm = (at - was).norm();
+      if (moved_mm < 1e-4) continue;
+      const double s = open.vertex_arc_mm[v];
+      EXPECT_GT(s, bend_mm - 50) << seed;
+      EXPECT_LT(s, bend_mm + 40) << seed;
+      const Eigen::Vector3d c = open.centerline.PointAt(s);
+      EXPECT_GT((at - c).norm(), (was - c).norm()) << seed << " vertex " << v;
+      EXPECT_LE(moved_mm, p.sack_depth_hi_mm + 1e-3) << seed;
+      deepest = std::max(deepest, moved_mm);
+      for (size_t u = 0; u < m.mesh.vertices_mm.size(); ++u) {
+        if (std::abs(open.vertex_arc_mm[u] - s) <= 120) continue;
+        const Eigen::Vector3d other = open.mesh.vertices_mm[u].cast<double>();
+        EXPECT_GE((at - other).norm(), std::min(p.clearance_mm, (was - other).norm()) - 1e-3) << seed;
+      }
+    }
+  }
+  EXPECT_GT(deepest, RealisticParams{}.sack_depth_lo_mm * 0.5);
 }
 
 // a long colon of few flexures (2.3-2.4 m at 3 per metre asks for 7) keeps

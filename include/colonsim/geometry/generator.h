@@ -43,9 +43,10 @@ GeneratorParams NamedColonParams(int index);
 // radii, held back from neighbouring loops and the inside of tight bends, so
 // the colons a policy trains on are built as the real ones it meets. Last,
 // up to `collapsed_stretches_hi` stretches stay collapsed as in the real
-// colons' sigmoids: the wall, flattened front to back, lies closer to the
-// axis than the capsule's radius, so the tip presses it aside and its camera
-// sees mostly wall.
+// colons' sigmoids: the wall, flattened front to back and keeping its folds,
+// lies closer to the axis than the capsule's radius, and the narrowed lumen
+// folds to and fro, so the tip presses the wall aside, catches at each
+// turn, and its camera sees mostly wall.
 struct RealisticParams {
   uint64_t seed = 0;              // same seed, same colon
   double ring_step_mm = 3.0;      // spacing of the wall rings (as GeneratorParams)
@@ -66,6 +67,8 @@ struct RealisticParams {
   double pass_radius_lo_mm = 8.0;    // passes of the path are pushed apart to hold two lumens this wide, drawn per colon from lo..hi (ours:
   double pass_radius_hi_mm = 15.0;   // loops pressed together as in collapsed CT colons, whose lumen narrows to 6.9-8.7 mm)
   double clearance_mm = 4.0;         // gap kept between the walls of neighbouring passes (as insufflation)
+  double sack_depth_lo_mm = 8;       // the rectosigmoid sack: the outer wall of the curl's first bend bulges out by lo..hi (ours:
+  double sack_depth_hi_mm = 16;      // ct00060's first sharp bend lies in a chamber of median wall distance 34-36 mm)
   InsufflationConfig insufflation;   // how the swept colon is inflated, as a loaded one (insufflate.h; enabled: false keeps it as swept)
   int collapsed_stretches_hi = 3;    // collapsed stretches per colon, 0..hi evenly; the first in the sigmoid, the others sigmoid to ascending (ours)
   double collapsed_length_lo_mm = 30;  // length of a stretch at full narrowing, drawn lo..hi, ramps of 15 mm either end (ours:
@@ -73,6 +76,8 @@ struct RealisticParams {
   double collapsed_radius_lo_mm = 7;   // mean wall distance from the centreline in a stretch, drawn lo..hi (ours: ct00090's sigmoid,
   double collapsed_radius_hi_mm = 10;  // median wall distance 8-11 mm per 10 mm of arc, nearest vertex 6.1-7.4 mm)
   double collapsed_flattening_hi = 0.2;  // front-to-back flattening of a stretch, 0..hi: wall distance x(1 -+ f) front-back / sideways (ours)
+  double collapsed_fold_deg_hi = 65;     // deg, a stretch's lumen folds to and fro, its axis turning (0.6..1) x hi either way (ours: smoothed
+                                         // over 8 mm, ct00090's sigmoid turns 126 deg within 20 mm, ct00060's 106; the family unfolded <= 80)
 };
 
 ColonModel GenerateRealisticColon(const RealisticParams& params, const std::string& name);
