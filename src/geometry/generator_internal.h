@@ -116,7 +116,8 @@ Eigen::Vector3d SweepLumen(const Centerline& cl, const LumenProfile& pr, double 
 // about the centreline until its mean distance meets the stretch's cap,
 // keeping its folds and flattened front to back; the narrowed lumen is
 // offset sideways, its axis turning up to collapsed_fold_deg_hi either side
-// within a radius of 10 mm, as far as the wide wall around it leaves room.
+// at a radius of curvature of 10 mm or tighter, as far as the wide wall
+// around it leaves room.
 // The centreline follows the folded lumen and the landmarks keep their
 // places on it.
 void CollapseStretches(const RealisticParams& params, ColonModel& model);

@@ -276,10 +276,11 @@ struct Candidate {
 // sigmoid + 20 mm) bulges out by a depth drawn from its own stream of the
 // seed, most on the side facing away from the bend's centre (as the square
 // of the cosine), faded in over the 40 mm before the bend and out over the
-// 30 mm after it, never nearer another pass's wall than clearance_mm. A swept lumen stays within kBendRadiusShare of the bend's
-// radius; the sack is as wide as the bend is tight, as ct00060's first sharp
-// bend (124-132 deg within 40 mm) lies in a chamber of median wall distance
-// 34-36 mm, about twice its radius of curvature
+// 30 mm after it, never nearer another pass's wall than clearance_mm. A
+// swept lumen stays within kBendRadiusShare of the bend's radius; the sack
+// is wider than the bend is tight, as ct00060's first sharp bend (124-132
+// deg within 40 mm) lies in a chamber of median wall distance 34-36 mm,
+// about twice its radius of curvature
 void BulgeSack(const RealisticParams& p, ColonModel& model) {
   // vertices this far apart along the colon lie on other passes of it
   constexpr double kOtherPassMm = 120;
@@ -308,7 +309,8 @@ void BulgeSack(const RealisticParams& p, ColonModel& model) {
     // never nearer another pass's wall than the clearance
     double gap_mm = std::numeric_limits<double>::infinity();
     for (size_t u = 0; u < rest.size(); ++u)
-      if (std::abs(model.vertex_arc_mm[u] - s) > kOtherPassMm) gap_mm = std::min(gap_mm, double((rest[u] - rest[v]).norm()));
+      if (std::abs(model.vertex_arc_mm[u] - s) > kOtherPassMm)
+        gap_mm = std::min(gap_mm, static_cast<double>((rest[u] - rest[v]).norm()));
     bulge_mm = std::min(bulge_mm, std::max(0.0, gap_mm - p.clearance_mm));
     model.mesh.vertices_mm[v] = (c + out + bulge_mm * (out / r)).cast<float>();
   }

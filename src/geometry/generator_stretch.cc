@@ -15,7 +15,7 @@ namespace {
 using Eigen::Vector3d;
 
 constexpr double kRampMm = 15.0;  // a stretch narrows and folds in over this arc at either end
-constexpr double kFoldRadiusMm = 10.0;  // tightest radius of curvature of a folded lumen (ours: ct00090's 9 mm)
+constexpr double kFoldRadiusMm = 10.0;  // a folded lumen turns at this radius of curvature or tighter (ours: ct00090's 9 mm)
 constexpr double kMeanBinMm = 2.0;      // the wall's mean distance is taken per this much arc
 constexpr int kMeanHalfBins = 10;       // over +-20 mm: longer than a haustrum, so a fold lies below it
 
@@ -76,7 +76,8 @@ std::vector<double> MeanWallRadius(const ColonModel& model) {
   std::vector<double> mean(bins, 0.0);
   for (int b = 0; b < bins; ++b) {
     double s = 0, n = 0;
-    for (int k = std::max(0, b - kMeanHalfBins); k <= std::min(bins - 1, b + kMeanHalfBins); ++k) s += sum[k], n += count[k];
+    for (int k = std::max(0, b - kMeanHalfBins); k <= std::min(bins - 1, b + kMeanHalfBins); ++k)
+      s += sum[k], n += count[k];
     mean[b] = n > 0 ? s / n : 0.0;
   }
   return mean;
@@ -88,16 +89,17 @@ double MeanAt(const std::vector<double>& mean_mm, double s) {
 
 // the stretch's sideways offset of the lumen per 1 mm of arc over its
 // window from_mm - kRampMm on: the axis's angle to the centreline swings
-// between +-fold_deg as a clipped cosine whose turning stays within
-// kFoldRadiusMm, its weight ramped in and out; integrated, less the drift
-// the ramps leave (spread by the weight), so the offset starts and ends at
-// 0; scaled down to the room the wall's mean distance leaves beside the
-// narrowed lumen
+// between +-fold_deg as a cosine of the arc, clipped so that where it swings
+// it turns at a radius of curvature of kFoldRadiusMm (a plain cosine where
+// that would not reach fold_deg: tighter, 4-10 mm for the folds drawn), its
+// weight ramped in and out; integrated, less the drift the ramps leave
+// (spread by the weight), so the offset starts and ends at 0; scaled down to
+// the room the wall's mean distance leaves beside the narrowed lumen
 std::vector<double> FoldOffsets(const Stretch& k, const std::vector<double>& mean_mm) {
   const double s0 = k.from_mm - kRampMm;
   const int n = static_cast<int>(k.to_mm + kRampMm - s0) + 1;
   const double theta = k.fold_deg * M_PI / 180, wave = 2 * M_PI / k.fold_wavelength_mm;
-  // the clip keeps the angle's rate of change theta * gain * wave within 1 / kFoldRadiusMm
+  // the clipped swing turns at theta * gain * wave = 1 / kFoldRadiusMm, a plain cosine's at theta * wave
   const double gain = std::max(1.0, 1.0 / (kFoldRadiusMm * theta * wave + 1e-12));
   std::vector<double> y(n, 0.0), weight_share(n, 0.0);
   for (int i = 1; i < n; ++i) {

@@ -63,7 +63,7 @@ TEST(GeneratorRealisticTest, ColonsAreClosedWideAndClearOfThemselves) {
     p.seed = seed;
     p.insufflation.enabled = false;
     p.collapsed_stretches_hi = 0;  // they narrow the lumen on purpose (CollapsedStretchesPressOnTheCapsule)
-    p.sack_depth_lo_mm = p.sack_depth_hi_mm = 0;  // it widens one bend on purpose (TheSackBulgesTheFirstBendClearOfOtherPasses)
+    p.sack_depth_lo_mm = p.sack_depth_hi_mm = 0;  // it widens a bend on purpose (TheSackBulges...)
     ColonModel m = GenerateRealisticColon(p, "swept");
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
     ASSERT_EQ(m.landmarks.size(), 8u);
