@@ -205,12 +205,11 @@ TEST(GeneratorRealisticTest, CollapsedStretchesPressOnTheCapsule) {
 TEST(GeneratorRealisticTest, TheSackBulgesTheFirstBendClearOfOtherPasses) {
   double deepest = 0;
   for (uint64_t seed = 0; seed < 6; ++seed) {
-    RealisticParams p;
-    p.seed = seed;
+    RealisticParams p{.seed = seed};
     p.collapsed_stretches_hi = 0;
-    const ColonModel m = GenerateRealisticColon(p, "sack");
     RealisticParams flat = p;
     flat.sack_depth_lo_mm = flat.sack_depth_hi_mm = 0;
+    const ColonModel m = GenerateRealisticColon(p, "sack");
     const ColonModel open = GenerateRealisticColon(flat, "open");
     ASSERT_EQ(m.mesh.vertices_mm.size(), open.mesh.vertices_mm.size());
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
