@@ -122,6 +122,11 @@ Eigen::Vector3d SweepLumen(const Centerline& cl, const LumenProfile& pr, double 
 // places on it.
 void CollapseStretches(const RealisticParams& params, ColonModel& model);
 
+// how many of the stretches CollapseStretches draws for params.seed fold
+// their axis more than 90 deg to and fro (twice the fold's angle): each is an
+// acute bend of the colon (CountAcuteBends), known before the path is built
+int AcutelyFoldedStretches(const RealisticParams& params);
+
 }  // namespace colonsim::geometry::internal
 
 #endif  // COLONSIM_GEOMETRY_GENERATOR_INTERNAL_H_

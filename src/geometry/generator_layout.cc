@@ -281,7 +281,9 @@ void AppendCurl(const Design& d, const Vector3d& next, std::vector<Corner>* k) {
 
 double CurlArcMm(const Design& d) { return d.curl_radius_mm * d.curl_turn_deg * M_PI / 180 + kCurlExitMm; }
 
-int TargetBends(const Design& d) { return static_cast<int>(std::lround(d.bends_per_m * d.length_mm / 1000.0)); }
+int TargetBends(const Design& d) {
+  return std::max(0, static_cast<int>(std::lround(d.bends_per_m * d.length_mm / 1000.0)) - d.folded_bends);
+}
 
 std::vector<Corner> Layout(const Design& d, double correction_mm, int bend_change, Rng& rng, LayoutMarks* marks) {
   const double sc = d.body_scale;

@@ -31,8 +31,9 @@ struct Design {
   // arc over chord of the descending and ascending colons: retroperitoneal,
   // mostly straight, winding over the psoas and kidneys (1.0-1.5, ours)
   double descending_wind, ascending_wind;
-  // the abdomen's size, independent of the colon's length (adult abdominal
-  // widths vary by about 15%, ours): a long colon folds into the same frame
+  // the abdomen's size (adult abdominal widths vary by about 15%, ours),
+  // the same for every colon over 1200 mm: a long colon folds into the same
+  // frame; a shorter one lies in a smaller body
   double body_scale;
   double sigmoid_share;                // of the redundant length, the rest goes to the transverse
   bool sigmoid_alpha, transverse_loop;  // loop styles: alpha / N sigmoid, gamma loop / plain sag
@@ -45,6 +46,9 @@ struct Design {
   double curl_turn_deg, curl_radius_mm, curl_twist_deg;
   // passes of the path are pushed apart to hold two lumens this wide
   double pass_radius_mm;
+  // acute bends the collapsed stretches' folds add to the path's
+  // (AcutelyFoldedStretches), counted in the design's rate
+  int folded_bends = 0;
 };
 
 // where the layout's landmarks sit: indices into the corner list
@@ -56,7 +60,8 @@ struct LayoutMarks {
 // the arc a design's sigmoid curl takes, its exit run included (mm)
 double CurlArcMm(const Design& d);
 
-// the acute bends a design asks for: its flexure rate over its length
+// the acute bends a design asks of its path: its flexure rate over its
+// length, less those its folds will add
 int TargetBends(const Design& d);
 
 // the corners of the whole route, anus to caecum, for a design whose

@@ -91,7 +91,11 @@ Design Draw(const RealisticParams& p, Rng& rng) {
   Design d;
   d.length_mm = DrawLength(p, rng);
   d.bends_per_m = Uniform(rng, p.bends_per_m_lo, p.bends_per_m_hi);
-  d.body_scale = Uniform(rng, 0.85, 1.0);
+  // a short colon lies in a small body: below 1200 mm the frame (rectum,
+  // descending, ascending, the bays) shrinks with the length, to 0.75 at 700
+  // mm, else the fixed parts alone would keep every colon over about 1000 mm
+  // (ours: ct00060, from ordinary CT, measures 1046 mm)
+  d.body_scale = Uniform(rng, 0.85, 1.0) * std::clamp(0.75 + 0.25 * (d.length_mm - 700) / 500, 0.75, 1.0);
   d.descending_mm = d.body_scale * Uniform(rng, 170, 250);
   d.ascending_mm = d.body_scale * Uniform(rng, 180, 260);
   d.descending_wind = Uniform(rng, 1.0, 1.5);
@@ -359,6 +363,7 @@ ColonModel GenerateRealisticColon(const RealisticParams& params, const std::stri
   // keep the design's distribution
   Design d = Draw(params, rng);
   d.tube.lobes = DrawLobes(params.seed);
+  d.folded_bends = internal::AcutelyFoldedStretches(params);
   // from its own stream, so the path does not depend on the range
   Rng pass_rng(params.seed * 0x9E3779B97F4A7C15ull + 17);
   d.pass_radius_mm = Uniform(pass_rng, params.pass_radius_lo_mm, params.pass_radius_hi_mm);

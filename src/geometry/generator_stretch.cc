@@ -35,16 +35,32 @@ double Weight(const Stretch& k, double s) {
   return Smoothstep(k.from_mm - kRampMm, k.from_mm, s) * (1 - Smoothstep(k.to_mm, k.to_mm + kRampMm, s));
 }
 
-// the collapsed stretches of a colon, from their own streams of the seed so
-// the path and the lumen a seed draws do not depend on them, nor their places
-// and widths on the folding: the first in the sigmoid, the others anywhere
-// from the sigmoid to the ascending colon (`marks` in the order Landmarks
-// gives them: 1 sigmoid, 2 descending, 7 caecum)
+// a colon's stretches and their folds come from their own streams of the
+// seed, so the path and the lumen a seed draws do not depend on them, nor
+// their places and widths on the folding
+Rng StretchRng(const RealisticParams& p) { return Rng(p.seed * 0x9E3779B97F4A7C15ull + 23); }
+Rng FoldRng(const RealisticParams& p) { return Rng(p.seed * 0x9E3779B97F4A7C15ull + 29); }
+
+// the number of stretches, 0..collapsed_stretches_hi evenly
+int DrawCount(const RealisticParams& p, Rng& rng) {
+  return static_cast<int>(std::floor(Uniform(rng, 0, p.collapsed_stretches_hi + 1 - 1e-9)));
+}
+
+// a stretch's fold: its angle, wavelength and direction (`normal` kept
+// across a colon's stretches, as it caches every second draw)
+void DrawFold(const RealisticParams& p, Rng& fold_rng, std::normal_distribution<double>& normal, Stretch* s) {
+  s->fold_deg = Uniform(fold_rng, 0.6, 1) * p.collapsed_fold_deg_hi;
+  s->fold_wavelength_mm = Uniform(fold_rng, 30, 45);
+  s->fold_direction = Vector3d(normal(fold_rng), normal(fold_rng), normal(fold_rng)).normalized();
+}
+
+// the collapsed stretches of a colon: the first in the sigmoid, the others
+// anywhere from the sigmoid to the ascending colon (`marks` in the order
+// Landmarks gives them: 1 sigmoid, 2 descending, 7 caecum)
 std::vector<Stretch> DrawStretches(const RealisticParams& p, const std::vector<Landmark>& marks) {
-  Rng rng(p.seed * 0x9E3779B97F4A7C15ull + 23);
-  Rng fold_rng(p.seed * 0x9E3779B97F4A7C15ull + 29);
+  Rng rng = StretchRng(p), fold_rng = FoldRng(p);
   std::normal_distribution<double> normal(0, 1);
-  const int count = static_cast<int>(std::floor(Uniform(rng, 0, p.collapsed_stretches_hi + 1 - 1e-9)));
+  const int count = DrawCount(p, rng);
   std::vector<Stretch> out;
   for (int k = 0; k < count; ++k) {
     Stretch s;
@@ -54,9 +70,7 @@ std::vector<Stretch> DrawStretches(const RealisticParams& p, const std::vector<L
     s.to_mm = s.from_mm + len;
     s.radius_mm = Uniform(rng, p.collapsed_radius_lo_mm, p.collapsed_radius_hi_mm);
     s.flattening = Uniform(rng, 0, p.collapsed_flattening_hi);
-    s.fold_deg = Uniform(fold_rng, 0.6, 1) * p.collapsed_fold_deg_hi;
-    s.fold_wavelength_mm = Uniform(fold_rng, 30, 45);
-    s.fold_direction = Vector3d(normal(fold_rng), normal(fold_rng), normal(fold_rng)).normalized();
+    DrawFold(p, fold_rng, normal, &s);
     out.push_back(s);
   }
   return out;
@@ -161,6 +175,19 @@ void FoldCenterline(const std::vector<Vector3d>& offset_mm, ColonModel& model) {
 }
 
 }  // namespace
+
+int AcutelyFoldedStretches(const RealisticParams& params) {
+  Rng rng = StretchRng(params), fold_rng = FoldRng(params);
+  std::normal_distribution<double> normal(0, 1);
+  const int count = DrawCount(params, rng);
+  int acute = 0;
+  for (int k = 0; k < count; ++k) {
+    Stretch s;
+    DrawFold(params, fold_rng, normal, &s);
+    if (2 * s.fold_deg > 90) ++acute;
+  }
+  return acute;
+}
 
 void CollapseStretches(const RealisticParams& params, ColonModel& model) {
   const std::vector<Stretch> stretches = DrawStretches(params, model.landmarks);

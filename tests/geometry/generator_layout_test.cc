@@ -117,5 +117,16 @@ TEST(GeneratorLayoutTest, LandmarksRunInOrderAndCorrectionLengthens) {
   EXPECT_GE(CountAcuteBends(c), 4);
 }
 
+// the path is asked for the design's bends less those its folds will add
+// (1.6 m at 7 per metre: 11), never fewer than none
+TEST(GeneratorLayoutTest, TheFoldsBendsComeOffThePathsTarget) {
+  Design d = MidDesign();
+  EXPECT_EQ(TargetBends(d), 11);
+  d.folded_bends = 3;
+  EXPECT_EQ(TargetBends(d), 8);
+  d.folded_bends = 20;
+  EXPECT_EQ(TargetBends(d), 0);
+}
+
 }  // namespace
 }  // namespace colonsim::geometry::internal

@@ -14,6 +14,7 @@
 #include "colonsim/geometry/io.h"
 #include "colonsim/geometry/shape_stats.h"
 #include "colonsim/geometry/stats.h"
+#include "generator_internal.h"
 
 namespace colonsim::geometry {
 namespace {
@@ -142,7 +143,7 @@ double MaxTurnDeg(const Centerline& c, double over_mm) {
 }
 
 // collapsed stretches, as in the real colons' sigmoids (nearest vertex 6.1-7.4
-// mm from the centreline): the same colon without them differs only there;
+// mm from the centreline): the same colon with them open differs only there;
 // its wall shrinks as a whole, so its folds stay: where it has shrunk most,
 // the nearest tenth lies at 0.55-0.85 of the median distance (the real
 // sigmoids' 0.6-0.8; a wall pressed onto a smooth tube, 0.9 and more); in
@@ -158,7 +159,9 @@ TEST(GeneratorRealisticTest, CollapsedStretchesPressOnTheCapsule) {
     RealisticParams p;
     p.seed = seed;
     const ColonModel m = GenerateRealisticColon(p, "collapsed");
-    p.collapsed_stretches_hi = 0;
+    // the same stretches, capped wider than any wall: nothing narrows or
+    // folds, and the design, which counts the folds among its bends, is the same
+    p.collapsed_radius_lo_mm = p.collapsed_radius_hi_mm = 100;
     const ColonModel open = GenerateRealisticColon(p, "open");
     ASSERT_EQ(m.mesh.vertices_mm.size(), open.mesh.vertices_mm.size());
     EXPECT_TRUE(IsClosed(m.mesh)) << seed;
@@ -197,6 +200,29 @@ TEST(GeneratorRealisticTest, CollapsedStretchesPressOnTheCapsule) {
   EXPECT_GE(pressing, 3);
   EXPECT_GE(narrower, 1);
   EXPECT_GE(folded, 2);
+}
+
+// a fold counts as an acute bend when its axis swings more than 90 deg to
+// and fro: never for folds of at most 45 deg either side, for every
+// stretch when they all fold further (0.6 x 75 = 45 deg at least), and no
+// more than a colon's stretches
+TEST(GeneratorRealisticTest, SharpFoldsCountAsAcuteBends) {
+  int some = 0, every = 0;
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    RealisticParams p{.seed = seed};
+    p.collapsed_fold_deg_hi = 45;
+    EXPECT_EQ(internal::AcutelyFoldedStretches(p), 0) << seed;
+    p.collapsed_fold_deg_hi = 75;
+    const int most = internal::AcutelyFoldedStretches(p);
+    p.collapsed_fold_deg_hi = 65;
+    const int sharp = internal::AcutelyFoldedStretches(p);
+    EXPECT_LE(most, p.collapsed_stretches_hi) << seed;
+    EXPECT_LE(sharp, most) << seed;
+    some += sharp > 0 && sharp < most;
+    every += most == p.collapsed_stretches_hi;
+  }
+  EXPECT_GT(some, 0);
+  EXPECT_GT(every, 0);
 }
 
 // the rectosigmoid sack: only the first bend of the curl moves, outwards,

@@ -32,21 +32,23 @@ GeneratorParams NamedColonParams(int index);
 // (insufflated, longer) and from ordinary abdominal CT (collapsed, shorter).
 // Each seed draws its kind, a total length from that kind's published
 // population and a rate of acute flexures, segment lengths and radii from
-// anatomy, and builds the path inside an abdomen of fixed size with
-// tortuosity at every scale: N- or alpha-shaped sigmoid loops, a sagging,
-// looping transverse colon (redundant segments that fold more the longer the
-// colon is), gently winding descending and ascending colons, sharp flexures
-// and local kinks. Where passes of the tube come close or the path bends
-// tightly the lumen narrows, never below `min_radius_mm`; a draw that cannot
-// keep it is drawn again. The swept colon is then insufflated as a collapsed
-// CT colon is at load (insufflate.h): its wall grows towards the segment
-// radii, held back from neighbouring loops and the inside of tight bends, so
-// the colons a policy trains on are built as the real ones it meets. Last,
-// up to `collapsed_stretches_hi` stretches stay collapsed as in the real
-// colons' sigmoids: the wall, flattened front to back and keeping its folds,
-// lies closer to the axis than the capsule's radius, and the narrowed lumen
-// folds to and fro, so the tip presses the wall aside, catches at each
-// turn, and its camera sees mostly wall.
+// anatomy, and builds the path inside an adult abdomen (smaller only for
+// colons under 1200 mm) with tortuosity at every scale: N- or alpha-shaped
+// sigmoid loops, a sagging, looping transverse colon (redundant segments
+// that fold more the longer the colon is), gently winding descending and
+// ascending colons, sharp flexures and local kinks. Where passes of the
+// tube come close or the path bends tightly the lumen narrows, never below
+// `min_radius_mm`; a draw that cannot keep it is drawn again. The swept
+// colon is then insufflated as a collapsed CT colon is at load
+// (insufflate.h): its wall grows towards the segment radii, held back from
+// neighbouring loops and the inside of tight bends, so the colons a policy
+// trains on are built as the real ones it meets. Last, up to
+// `collapsed_stretches_hi` stretches stay collapsed as in the real colons'
+// sigmoids: the wall, flattened front to back and keeping its folds, lies
+// closer to the axis than the capsule's radius, and the narrowed lumen folds
+// to and fro (each sharp fold one of the design's acute flexures), so the
+// tip presses the wall aside, catches at each turn, and its camera sees
+// mostly wall.
 struct RealisticParams {
   uint64_t seed = 0;              // same seed, same colon
   double ring_step_mm = 3.0;      // spacing of the wall rings (as GeneratorParams)
@@ -56,7 +58,7 @@ struct RealisticParams {
   double coverage_share = 0.9;    // share drawn evenly over the length range, the rest from the populations (ours)
   double collapsed_share = 0.5;   // of the population draws, from ordinary abdominal CT (ours: public CT sets of both kinds)
   double bends_per_m_lo = 1.0;    // Khashab 2009: (10.9 - 2.5 x 2.4) per 1.895 m = 2.6, widened below ct00090's 3.3 (ours)
-  double bends_per_m_hi = 12.0;   // Khashab 2009: (10.9 + 2.5 x 2.4) per 1.895 m = 8.9, widened (ours)
+  double bends_per_m_hi = 14.0;   // Khashab 2009: (10.9 + 2.5 x 2.4) per 1.895 m = 8.9, widened to hold ct00020 (17 bends) inside the p90 (ours)
   double fold_depth_lo_mm = 3.0;  // haustral fold height into the distended lumen (CTC anatomy, ours)
   double fold_depth_hi_mm = 8.0;  // taller folds of the proximal colon (CTC anatomy, ours)
   double fold_spacing_lo_mm = 20.0;  // haustra 2-4 cm long (Gray's Anatomy)
@@ -73,8 +75,8 @@ struct RealisticParams {
   int collapsed_stretches_hi = 3;    // collapsed stretches per colon, 0..hi evenly; the first in the sigmoid, the others sigmoid to ascending (ours)
   double collapsed_length_lo_mm = 30;  // length of a stretch at full narrowing, drawn lo..hi, ramps of 15 mm either end (ours:
   double collapsed_length_hi_mm = 80;  // ct00090's sigmoid is narrower than the capsule over arc 150-220 mm)
-  double collapsed_radius_lo_mm = 7;   // mean wall distance from the centreline in a stretch, drawn lo..hi (ours: ct00090's sigmoid,
-  double collapsed_radius_hi_mm = 10;  // median wall distance 8-11 mm per 10 mm of arc, nearest vertex 6.1-7.4 mm)
+  double collapsed_radius_lo_mm = 8;   // mean wall distance from the centreline in a stretch, drawn lo..hi (ours: ct00090's sigmoid,
+  double collapsed_radius_hi_mm = 11;  // median wall distance 8-11 mm per 10 mm of arc, nearest vertex 6.1-7.4 mm)
   double collapsed_flattening_hi = 0.2;  // front-to-back flattening of a stretch, 0..hi: wall distance x(1 -+ f) front-back / sideways (ours)
   double collapsed_fold_deg_hi = 65;     // deg, a stretch's lumen folds to and fro, its axis turning (0.6..1) x hi either way (ours: smoothed
                                          // over 8 mm, ct00090's sigmoid turns 126 deg within 20 mm, ct00060's 106; the family unfolded <= 80)
