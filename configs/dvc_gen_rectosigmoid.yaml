@@ -4,7 +4,12 @@
 # 6.5M, PPO alone, with every start in the first 30% of the colon instead of
 # 80%. Where the real colons turn DVC_gen back (the sigmoid and the
 # rectosigmoid, progress 0.08-0.20) lies in most of its episodes, where the
-# family's test colons now turn it back too (12/20 at 4.0M).
+# family's test colons now turn it back too (12/20 at 4.0M). The Adam step
+# and the entropy bonus go on from where DVC_gen's schedule stood at 3.6M:
+# with the paper's 3e-4 and 0.01 on this run's schedule (1.1e-4 and 0.0038
+# at 4.0M, four times DVC_gen's at 3.6M), the branch's entropy rose from 1.7
+# to 2.4 nats and its training episodes at the caecum fell from 0.47 to
+# 0.11 (per 100k steps, 4.0-4.1M against 4.3-4.4M).
 ppo:
   num_envs: 4                   # envs stepped together (ours: 2 per core)
   threads: 2                    # threads of the one pool that steps the envs and runs the network and Adam (ours: one per core)
@@ -13,6 +18,8 @@ ppo:
   init_policy: assets/policies/dvc_c0_c1_progress.ckpt  # the weights the run starts from, Adam fresh (ours)
   teacher_coef: 1.0             # weight of the cross-entropy to the oracle's rotations, at the start (ours; Schmitt et al. 2018 start near 1)
   teacher_until: 0.5            # share of the run over which that weight falls linearly to 0 (ours)
+  learning_rate: 0.000068       # Adam step at the run's start, linear to 0: 2.6e-5 at 4.0M, DVC_gen's step at 3.6M (ours; paper 3e-4)
+  entropy_coef: 0.0023          # beta at the run's start, linear: 8.8e-4 at 4.0M, DVC_gen's at 3.6M (ours; paper 0.01)
 env:
   insertion_needs_lumen: false  # -, the tip advances at 10 mm/s whatever the detector sees (ours; paper: only while the lumen is detected, under which not even the oracle's steering passes the first bends of a real colon)
   random_start_fraction: 0.3    # -, starts anywhere up to 30% of the centreline, most episodes meet the rectosigmoid (ours; paper: rectum)
