@@ -2,14 +2,13 @@
 # configs/dvc_gen_rectosigmoid.yaml --from assets/policies/dvc_gen.ckpt --out
 # runs/NAME` goes on from DVC_gen at 4.0M steps (configs/dvc_gen.yaml) to
 # 6.5M, PPO alone, with every start in the first 30% of the colon instead of
-# 80%. Where the real colons turn DVC_gen back (the sigmoid and the
-# rectosigmoid, progress 0.08-0.20) lies in most of its episodes, where the
-# family's test colons now turn it back too (12/20 at 4.0M). The Adam step
-# and the entropy bonus go on from where DVC_gen's schedule stood at 3.6M:
-# with the paper's 3e-4 and 0.01 on this run's schedule (1.1e-4 and 0.0038
-# at 4.0M, four times DVC_gen's at 3.6M), the branch's entropy rose from 1.7
-# to 2.4 nats and its training episodes at the caecum fell from 0.47 to
-# 0.11 (per 100k steps, 4.0-4.1M against 4.3-4.4M).
+# 80%: most episodes meet the sigmoid and the rectosigmoid (progress
+# 0.08-0.20), where the real colons and the family's test colons turn DVC_gen
+# back. The Adam step and the entropy bonus go on from where DVC_gen's own
+# schedule stood at 3.6M; the paper's 3e-4 and 0.01 on this run's schedule
+# (1.1e-4 and 0.0038 at 4.0M) spread the policy out until it turns back in
+# most episodes (assets/policies/metrics.md, "The generalisation table on the
+# family of 0c4a261").
 ppo:
   num_envs: 4                   # envs stepped together (ours: 2 per core)
   threads: 2                    # threads of the one pool that steps the envs and runs the network and Adam (ours: one per core)
